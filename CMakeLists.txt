@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.25)
+project(mib VERSION 0.1.0 LANGUAGES CXX)
+
+# Layered targets, dependencies pointing one way:
+#   mib_core     motion math (skeleton, poses, clips, kinematics, mirroring): Eigen only
+#   mib_offline  file formats and profiles (BVH, GLB, assimp import, JSON profiles)
+#   mib          the command-line tool, at the edge
+option(MIB_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(MIB_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(MIB_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+option(MIB_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+option(MIB_NATIVE "Tune for the build machine (-march=native); off for portable builds" OFF)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+include(cmake/compiler_settings.cmake)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(TinyGLTF REQUIRED)
+find_package(assimp REQUIRED)
+
+add_subdirectory(src)
+add_subdirectory(tools)
+
+if(MIB_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(MIB_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+if(MIB_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
+endif()

@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# Installs mib's Debian packages, unpacks the motion-capture data root, and builds mib (Release).
+# Idempotent: packages already installed, archives already unpacked and an existing build are kept.
+#
+# Usage: scripts/setup.sh [--no-build]
+# Environment: MIB_DATA (data root, default .data/ in the checkout), MIB_ARCHIVES (folder with the
+# *.tar.xz archives, default ../shared/data beside the checkout), MIB_BUILD_DIR (default build/).
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+cd "$root"
+
+packages=(
+  build-essential cmake pkg-config xz-utils
+  clang-14 libclang-rt-14-dev            # libFuzzer target
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libeigen3-dev libcli11-dev nlohmann-json3-dev libfmt-dev
+  libtinygltf-dev libassimp-dev
+)
+
+missing=()
+for package in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$package")
+  fi
+done
+if ((${#missing[@]} > 0)); then
+  echo "setup: installing ${missing[*]}"
+  sudo_cmd=()
+  if [[ $(id -u) -ne 0 ]]; then sudo_cmd=(sudo); fi
+  "${sudo_cmd[@]}" apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends \
+    "${missing[@]}"
+fi
+
+# Data root: unpack each archive once. A marker file records a complete unpack, so an interrupted
+# unpack is redone rather than trusted.
+data_root=${MIB_DATA:-$root/.data}
+archives=${MIB_ARCHIVES:-$root/../shared/data}
+mkdir -p "$data_root"
+if [[ -d $archives ]]; then
+  for archive in "$archives"/*.tar.xz; do
+    [[ -e $archive ]] || continue
+    name=$(basename "$archive" .tar.xz)
+    if [[ -f $data_root/.$name.unpacked ]]; then continue; fi
+    echo "setup: unpacking $name into $data_root"
+    rm -rf "${data_root:?}/$name"
+    tar -xJf "$archive" -C "$data_root"
+    touch "$data_root/.$name.unpacked"
+  done
+else
+  echo "setup: no data archives at $archives; tests that need motion-capture data will be skipped"
+fi
+
+if [[ ${1:-} == --no-build ]]; then exit 0; fi
+
+build_dir=${MIB_BUILD_DIR:-$root/build}
+cmake -S "$root" -B "$build_dir" -DCMAKE_BUILD_TYPE=Release
+cmake --build "$build_dir" --parallel "$(nproc)"
+echo "setup: built $build_dir/tools/mib"

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# The whole test suite, as CI runs it: set-up and Release build, the tests, the parse-speed
+# benchmark, then an address+undefined sanitizer build with the tests again, and the BVH fuzzer
+# (libFuzzer, sanitized) for a bounded time.
+#
+# Usage: scripts/test.sh
+# Environment: MIB_FUZZ_SECONDS (default 40), MIB_DATA (data root).
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+cd "$root"
+export MIB_DATA=${MIB_DATA:-$root/.data}
+jobs=$(nproc)
+
+"$root/scripts/setup.sh"
+
+echo "== tests (Release)"
+ctest --test-dir "$root/build" --output-on-failure -j "$jobs"
+
+echo "== benchmarks (Release)"
+"$root/build/bench/bvh_parse_benchmark" --benchmark_min_time=0.5
+
+echo "== tests (address + undefined sanitizers)"
+cmake -S "$root" -B "$root/build-sanitize" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMIB_SANITIZE=ON \
+  -DMIB_BUILD_BENCHMARKS=OFF
+cmake --build "$root/build-sanitize" --parallel "$jobs"
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+  ctest --test-dir "$root/build-sanitize" --output-on-failure -j "$jobs"
+
+echo "== fuzzing the BVH reader (libFuzzer, address + undefined)"
+cmake -S "$root" -B "$root/build-fuzz" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_COMPILER=clang++-14 -DMIB_BUILD_FUZZERS=ON -DMIB_BUILD_TESTS=OFF \
+  -DMIB_BUILD_BENCHMARKS=OFF
+cmake --build "$root/build-fuzz" --parallel "$jobs" --target bvh_reader_fuzzer
+"$root/fuzz/run_fuzzer.sh" "$root/build-fuzz/fuzz/bvh_reader_fuzzer" "${MIB_FUZZ_SECONDS:-40}"
+
+echo "== all tests passed"

@@ -1,0 +1,30 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# mib_add_test(NAME SOURCES a.cc b.cc LIBS lib... LABELS unit|data|cli)
+# One executable per module; asserts stay on in tests.
+function(mib_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main mib_compile_options)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    MIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}" MIB_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  target_compile_options(${name} PRIVATE -UNDEBUG)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
+endfunction()
+
+file(GLOB MIB_CORE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*_test.cc)
+foreach(source ${MIB_CORE_TESTS})
+  get_filename_component(stem ${source} NAME_WE)
+  mib_add_test(core_${stem} SOURCES ${source} LIBS mib_core LABELS unit)
+endforeach()
+
+file(GLOB MIB_OFFLINE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/offline/*_test.cc)
+foreach(source ${MIB_OFFLINE_TESTS})
+  get_filename_component(stem ${source} NAME_WE)
+  mib_add_test(offline_${stem} SOURCES ${source} LIBS mib_offline nlohmann_json::nlohmann_json
+               LABELS unit)
+endforeach()
+
+add_subdirectory(cli)

@@ -1,0 +1,15 @@
+// The subcommands of the `mib` tool. Each lives in its own command_*.cc file and registers itself
+// on the application; its callback throws mib::Error for user errors (exit 1).
+#ifndef MIB_TOOLS_MIB_COMMANDS_H_
+#define MIB_TOOLS_MIB_COMMANDS_H_
+
+#include <CLI/CLI.hpp>
+
+namespace mib::cli {
+
+void register_inspect_command(CLI::App& app);
+void register_convert_command(CLI::App& app);
+
+}  // namespace mib::cli
+
+#endif  // MIB_TOOLS_MIB_COMMANDS_H_

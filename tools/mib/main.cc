@@ -1,0 +1,35 @@
+// mib: motion in-betweening with phase manifolds. Command-line entry point.
+//
+// Exit codes: 0 success, 1 user error (bad input, with a message), 2 internal error.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+
+#include "commands.h"
+#include "mib/offline/error.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"mib: motion in-betweening with phase manifolds", "mib"};
+  app.require_subcommand(1);
+  app.footer(
+      "Examples:\n"
+      "  mib inspect clip.bvh\n"
+      "  mib convert clip.bvh -o clip.glb\n"
+      "Run 'mib COMMAND --help' for a command's options.");
+  mib::cli::register_inspect_command(app);
+  mib::cli::register_convert_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help prints and returns 0; every other parse error is a user error.
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 1;
+  } catch (const mib::Error& e) {
+    std::fprintf(stderr, "mib: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mib: internal error: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}
