@@ -71,7 +71,9 @@ const char* guess_length_unit(const Clip& clip) {
       high = high.cwiseMax(p);
     }
   }
-  const double extent = (high - low).maxCoeff();
+  // The standing height (Y extent), not the largest box side: some rigs keep a ground-level root
+  // joint at the origin while the body stands metres away, which would inflate the box.
+  const double extent = high.y() - low.y();
   if (!std::isfinite(extent) || extent <= 0.0) return "unknown";
   if (extent <= 5.0) return "m";
   if (extent <= 400.0) return "cm";

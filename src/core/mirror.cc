@@ -18,7 +18,7 @@ struct SideRule {
   const char* right;
   Place place;
 };
-constexpr std::array<SideRule, 14> kSideRules = {{
+constexpr std::array<SideRule, 15> kSideRules = {{
     {"Left", "Right", Place::kAnywhere},
     {"left", "right", Place::kAnywhere},
     {"LEFT", "RIGHT", Place::kAnywhere},
@@ -30,6 +30,7 @@ constexpr std::array<SideRule, 14> kSideRules = {{
     {"l_", "r_", Place::kPrefix},
     {"L.", "R.", Place::kPrefix},
     {"_L_", "_R_", Place::kAnywhere},
+    {" L ", " R ", Place::kAnywhere},  // 3ds Max biped: "Bip01 L Thigh"
     {"l", "r", Place::kPrefixBeforeUpper},
     {"L", "R", Place::kPrefixBeforeUpper},
     {"Lf", "Rt", Place::kPrefixBeforeUpper},

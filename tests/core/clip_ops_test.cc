@@ -78,6 +78,13 @@ TEST(Units, GuessesFromBodySize) {
   EXPECT_STREQ(guess_length_unit(Clip{}), "unknown");
 }
 
+TEST(Units, IgnoresDistanceFromTheOrigin) {
+  // A character in centimetres standing 5 m from the origin is still in centimetres.
+  Clip clip = test::make_random_clip(test::make_biped(), 1);
+  clip.frames[0].translations[0] += Vec3(0, 0, -500);
+  EXPECT_STREQ(guess_length_unit(clip), "cm");
+}
+
 TEST(Validate, RejectsBrokenClips) {
   Clip clip = test::make_random_clip(test::make_biped(), 3);
   EXPECT_EQ(clip.validate(), "");

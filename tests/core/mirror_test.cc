@@ -38,6 +38,8 @@ TEST(MirrorMap, PairsEveryNamingConvention) {
   EXPECT_EQ(pairs_of({"Bip01", "Bip01_L_Foot", "Bip01_R_Foot"}),
             (Pairs{{"Bip01_L_Foot", "Bip01_R_Foot"}}));
   EXPECT_EQ(pairs_of({"Hips", "left_arm", "right_arm"}), (Pairs{{"left_arm", "right_arm"}}));
+  EXPECT_EQ(pairs_of({"Bip01", "Bip01 L Thigh", "Bip01 R Thigh"}),
+            (Pairs{{"Bip01 L Thigh", "Bip01 R Thigh"}}));
 }
 
 TEST(MirrorMap, LeavesUnpairedAndLookalikeNamesAlone) {

@@ -23,10 +23,10 @@ Clip resample(const Clip& clip, double fps);
 // metres).
 void scale_clip(Clip* clip, double factor);
 
-// A guess of the clip's length unit from the size of the character: the largest extent of the
-// bounding box of all joints and end sites on the first frame (the rest pose if there are no
-// frames). Up to 5 units: "m"; up to 400: "cm"; up to 5000: "mm"; otherwise or for an empty
-// skeleton: "unknown". Inches are not told apart from centimetres.
+// A guess of the clip's length unit from the character's height: the vertical (Y) extent of all
+// joints and end sites on the first frame (the rest pose if there are no frames). Up to 5 units:
+// "m"; up to 400: "cm"; up to 5000: "mm"; otherwise, or for an empty or flat skeleton: "unknown".
+// Inches are not told apart from centimetres.
 const char* guess_length_unit(const Clip& clip);
 
 }  // namespace mib
