@@ -25,7 +25,9 @@ Clip resample(const Clip& clip, double fps) {
   const int n = clip.num_frames();
   if (n == 0) return out;
   const double span = (n - 1) * clip.frame_time;
-  const int count = static_cast<int>(std::floor(span * fps + 1e-9)) + 1;
+  // Frame times in files are rounded (BVH writes 0.0333333), so a span may fall short of a whole
+  // number of target frames by a sliver; a hundredth of a frame of slack keeps the last frame.
+  const int count = static_cast<int>(std::floor(span * fps + 1e-2)) + 1;
   out.frames.resize(count);
   for (int k = 0; k < count; ++k) {
     // Source position in frames; clamp so rounding never reads past the last frame.

@@ -16,7 +16,8 @@ void make_quaternions_continuous(Clip* clip);
 
 // Resamples to `fps` frames per second: translations are interpolated linearly and rotations by
 // slerp between the two nearest source frames. The output covers the same time span
-// [0, (n-1) * frame_time] and has floor(span * fps + 1e-9) + 1 frames. fps must be positive.
+// [0, (n-1) * frame_time] and has floor(span * fps + 0.01) + 1 frames (the slack absorbs frame
+// times rounded in files); rotations past the span are clamped. fps must be positive.
 Clip resample(const Clip& clip, double fps);
 
 // Multiplies every offset, end site and translation by `factor` (e.g. 0.01 for centimetres to

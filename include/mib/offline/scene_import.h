@@ -10,7 +10,9 @@
 namespace mib {
 
 struct SceneImportOptions {
-  double fps = 0.0;  // sampling rate; 0 = the animation's ticks per second, or 30 if unknown
+  // Sampling rate; 0 = the spacing of the animation's keys when they are evenly spaced, else the
+  // file's own rate, else 30.
+  double fps = 0.0;
 };
 
 // Throws Error naming the file when it cannot be read or holds no skeleton/animation.
