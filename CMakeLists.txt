@@ -10,6 +10,7 @@ option(MIB_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(MIB_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 option(MIB_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 option(MIB_NATIVE "Tune for the build machine (-march=native); off for portable builds" OFF)
+option(MIB_BUILD_TRAINING "Build the LibTorch training layer (mib_train, mib train-phases)" ON)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -27,6 +28,15 @@ find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(TinyGLTF REQUIRED)
 find_package(assimp REQUIRED)
+if(MIB_BUILD_TRAINING)
+  # LibTorch (Debian's libtorch-dev). Without it everything else still builds; only the training
+  # layer and its commands are left out.
+  find_package(Torch QUIET)
+  if(NOT Torch_FOUND)
+    message(STATUS "LibTorch not found (install libtorch-dev): the training layer is skipped")
+    set(MIB_BUILD_TRAINING OFF)
+  endif()
+endif()
 
 add_subdirectory(src)
 add_subdirectory(tools)

@@ -15,8 +15,11 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libeigen3-dev libcli11-dev nlohmann-json3-dev libfmt-dev
   libtinygltf-dev libassimp-dev
+  libtorch-dev libopenblas0-openmp libtcmalloc-minimal4  # training (mib_train)
 )
 
+sudo_cmd=()
+if [[ $(id -u) -ne 0 ]]; then sudo_cmd=(sudo); fi
 missing=()
 for package in "${packages[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed"; then
@@ -25,12 +28,24 @@ for package in "${packages[@]}"; do
 done
 if ((${#missing[@]} > 0)); then
   echo "setup: installing ${missing[*]}"
-  sudo_cmd=()
-  if [[ $(id -u) -ne 0 ]]; then sudo_cmd=(sudo); fi
   "${sudo_cmd[@]}" apt-get update -qq
   DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends \
     "${missing[@]}"
 fi
+
+# LibTorch calls whatever libblas.so.3 / liblapack.so.3 the alternatives select. The netlib
+# reference BLAS is ~40x slower, and the pthread OpenBLAS (which alternatives would prefer) fights
+# OpenMP's threads, so point both at the OpenMP build of OpenBLAS, unless they already are.
+for library in libblas.so.3 liblapack.so.3; do
+  name=$library-x86_64-linux-gnu
+  target=/usr/lib/x86_64-linux-gnu/openblas-openmp/$library
+  [[ -e $target ]] || continue
+  current=$(update-alternatives --query "$name" 2>/dev/null | sed -n 's/^Value: //p' || true)
+  if [[ $current != "$target" ]]; then
+    echo "setup: selecting $target for $name"
+    "${sudo_cmd[@]}" update-alternatives --set "$name" "$target"
+  fi
+done
 
 # Data root: unpack each archive once. A marker file records a complete unpack, so an interrupted
 # unpack is redone rather than trusted.

@@ -20,8 +20,11 @@ echo "== benchmarks (Release)"
 "$root/build/bench/bvh_parse_benchmark" --benchmark_min_time=0.5
 
 echo "== tests (address + undefined sanitizers)"
+# LibTorch itself is not built with sanitizers (and its headers trip GCC's maybe-uninitialized
+# analysis at -O2 under -fsanitize), so the training layer is tested in the Release stage only;
+# everything else, our training-free code, runs again here.
 cmake -S "$root" -B "$root/build-sanitize" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMIB_SANITIZE=ON \
-  -DMIB_BUILD_BENCHMARKS=OFF
+  -DMIB_BUILD_BENCHMARKS=OFF -DMIB_BUILD_TRAINING=OFF
 cmake --build "$root/build-sanitize" --parallel "$jobs"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir "$root/build-sanitize" --output-on-failure -j "$jobs"
@@ -29,7 +32,7 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
 echo "== fuzzing the BVH reader (libFuzzer, address + undefined)"
 cmake -S "$root" -B "$root/build-fuzz" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_COMPILER=clang++-14 -DMIB_BUILD_FUZZERS=ON -DMIB_BUILD_TESTS=OFF \
-  -DMIB_BUILD_BENCHMARKS=OFF
+  -DMIB_BUILD_BENCHMARKS=OFF -DMIB_BUILD_TRAINING=OFF
 cmake --build "$root/build-fuzz" --parallel "$jobs" --target bvh_reader_fuzzer
 "$root/fuzz/run_fuzzer.sh" "$root/build-fuzz/fuzz/bvh_reader_fuzzer" "${MIB_FUZZ_SECONDS:-40}"
 

@@ -10,3 +10,24 @@ add_library(mib_offline STATIC ${MIB_OFFLINE_SOURCES})
 target_link_libraries(mib_offline
   PUBLIC mib_core
   PRIVATE mib_compile_options nlohmann_json::nlohmann_json fmt::fmt TinyGLTF::TinyGLTF assimp::assimp)
+
+# mib_eval: the evaluation harness (benchmark windows, metrics, baselines, protocols, reports).
+find_package(Threads REQUIRED)
+file(GLOB MIB_EVAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/eval/*.cc)
+add_library(mib_eval STATIC ${MIB_EVAL_SOURCES})
+target_link_libraries(mib_eval
+  PUBLIC mib_offline
+  PRIVATE mib_compile_options nlohmann_json::nlohmann_json fmt::fmt Threads::Threads)
+
+# mib_train: LibTorch training of the Periodic Autoencoder (learned phases). Its public headers are
+# free of torch; only a few sources include it (each costs ~26 s and 1.2 GB to compile), through a
+# precompiled header so that the cost is paid once per build.
+if(MIB_BUILD_TRAINING)
+  file(GLOB MIB_TRAIN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/train/*.cc)
+  add_library(mib_train STATIC ${MIB_TRAIN_SOURCES})
+  target_link_libraries(mib_train
+    PUBLIC mib_offline
+    PRIVATE mib_compile_options "${TORCH_LIBRARIES}" nlohmann_json::nlohmann_json fmt::fmt
+            Threads::Threads)
+  target_precompile_headers(mib_train PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/train/torch_pch.h)
+endif()

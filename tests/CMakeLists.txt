@@ -27,4 +27,32 @@ foreach(source ${MIB_OFFLINE_TESTS})
                LABELS unit)
 endforeach()
 
+file(GLOB MIB_EVAL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/eval/*_test.cc)
+foreach(source ${MIB_EVAL_TESTS})
+  get_filename_component(stem ${source} NAME_WE)
+  # The golden-number tests read the motion-capture data root; the others only fixtures.
+  set(labels unit)
+  if(stem MATCHES "golden")
+    set(labels data)
+  endif()
+  mib_add_test(eval_${stem} SOURCES ${source} LIBS mib_eval nlohmann_json::nlohmann_json
+               LABELS ${labels})
+endforeach()
+
 add_subdirectory(cli)
+
+if(MIB_BUILD_TRAINING)
+  # The Periodic Autoencoder tests train small networks for a few seconds; those on real clips
+  # need the data root (they skip without it).
+  file(GLOB MIB_TRAIN_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/train/*_test.cc)
+  foreach(source ${MIB_TRAIN_TESTS})
+    get_filename_component(stem ${source} NAME_WE)
+    mib_add_test(train_${stem} SOURCES ${source} LIBS mib_train LABELS train)
+    if(stem MATCHES "_internal_test$")
+      # Tests of the private LibTorch code in src/train, with the same precompiled header.
+      target_link_libraries(train_${stem} PRIVATE "${TORCH_LIBRARIES}")
+      target_include_directories(train_${stem} PRIVATE ${PROJECT_SOURCE_DIR}/src/train)
+      target_precompile_headers(train_${stem} PRIVATE ${PROJECT_SOURCE_DIR}/src/train/torch_pch.h)
+    endif()
+  endforeach()
+endif()

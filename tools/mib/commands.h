@@ -9,6 +9,14 @@ namespace mib::cli {
 
 void register_inspect_command(CLI::App& app);
 void register_convert_command(CLI::App& app);
+void register_eval_command(CLI::App& app);
+#ifdef MIB_HAVE_TRAINING
+void register_train_phases_command(CLI::App& app);
+void register_phases_command(CLI::App& app);
+#endif
+void register_contact_phases_command(CLI::App& app);
+void register_plot_phases_command(CLI::App& app);
+void register_prepare_command(CLI::App& app);
 
 }  // namespace mib::cli
 

@@ -15,9 +15,26 @@ int main(int argc, char** argv) {
       "Examples:\n"
       "  mib inspect clip.bvh\n"
       "  mib convert clip.bvh -o clip.glb\n"
+      "  mib eval --train train/ --test test/ --baseline interp --report report.md\n"
+#ifdef MIB_HAVE_TRAINING
+      "  mib train-phases --profile profiles/lafan1.json --data lafan1/ --out pae.pt\n"
+      "  mib phases --model pae.pt --data lafan1/ --out phases/\n"
+#endif
+      "  mib contact-phases --profile profiles/lafan1.json --data lafan1/ --out phases-contact/\n"
+      "  mib plot-phases --phases phases-contact/walk4_subject1.phases -o walk.svg\n"
+      "  mib prepare --profile profiles/lafan1.json --data lafan1/ --split train --phases none \\\n"
+      "              --out lafan1.mibdata\n"
       "Run 'mib COMMAND --help' for a command's options.");
   mib::cli::register_inspect_command(app);
   mib::cli::register_convert_command(app);
+  mib::cli::register_eval_command(app);
+#ifdef MIB_HAVE_TRAINING
+  mib::cli::register_train_phases_command(app);
+  mib::cli::register_phases_command(app);
+#endif
+  mib::cli::register_contact_phases_command(app);
+  mib::cli::register_plot_phases_command(app);
+  mib::cli::register_prepare_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,61 @@
+# `mib eval`: both protocols on the committed walker fixture, the LaFAN1 benchmark on the data root,
+# and the messages for bad flags and missing files.
+# Keep "[" and "]" balanced within each OUTPUT regex: CMake does not split lists inside brackets.
+set(walker "$MIB_SOURCE_DIR/tests/data/eval/walker.bvh")
+set(walker_profile "$MIB_SOURCE_DIR/tests/data/eval/walker_profile.json")
+
+# Committed fixtures: the walker's motion is linear, so interpolation scores exactly 0.
+# grep -E matches line by line: each OUTPUT regex describes one line.
+mib_add_cli_test(eval_lafan1_fixture EXIT 0
+  OUTPUT "^  interpolation +0\\.00000 +0\\.00000 +0\\.00000 +0\\.00000$"
+  ARGS eval -q --train ${walker} --test ${walker} --baseline interp)
+mib_add_cli_test(eval_long_fixture EXIT 0
+  OUTPUT "^  zero-velocity +31\\.0000 +61\\.0000$"
+  ARGS eval -q --protocol long --profile ${walker_profile} --lengths 30,60
+       --train ${walker} --test ${walker} --baseline interp,zerovel)
+mib_add_cli_test(eval_long_writes_json_and_report EXIT 0
+  OUTPUT "wrote eval_long\\.md and 7 figures beside it"
+  ARGS eval -q --protocol long --profile ${walker_profile} --lengths 30,60
+       --train ${walker} --test ${walker} --baseline interp --baseline zerovel
+       --json eval_long.json --report eval_long.md)
+mib_add_cli_test(eval_progress_on_stderr EXIT 0
+  OUTPUT "^mib: evaluating n=45 zerovel 12/12 windows \\(100 %\\), [0-9]+ windows/s, took 0s$"
+  ARGS eval --train ${walker} --test ${walker} --baseline zerovel)
+
+# Errors: each exits 1 with a message that says what to do.
+mib_add_cli_test(eval_needs_train EXIT 1 OUTPUT "--train is required"
+  ARGS eval --test ${walker} --baseline interp)
+mib_add_cli_test(eval_needs_a_method EXIT 1
+  OUTPUT "mib: error: nothing to evaluate: give --baseline interp\\|zerovel"
+  ARGS eval --train ${walker} --test ${walker})
+mib_add_cli_test(eval_unknown_baseline EXIT 1 OUTPUT "--baseline: spline not in \\{interp,zerovel\\}"
+  ARGS eval --train ${walker} --test ${walker} --baseline spline)
+mib_add_cli_test(eval_unknown_protocol EXIT 1 OUTPUT "--protocol: short not in \\{lafan1,long\\}"
+  ARGS eval --protocol short --train ${walker} --test ${walker} --baseline interp)
+mib_add_cli_test(eval_model_needs_runtime EXIT 1
+  OUTPUT "mib: error: --model m\\.mib: model evaluation needs the runtime \\(not built yet\\)"
+  ARGS eval --train ${walker} --test ${walker} --model m.mib)
+mib_add_cli_test(eval_missing_file EXIT 1
+  OUTPUT "mib: error: .*missing\\.bvh: no such file or folder"
+  ARGS eval --train ${walker} --test "$MIB_SOURCE_DIR/tests/data/eval/missing.bvh"
+       --baseline interp)
+mib_add_cli_test(eval_length_too_long_for_lafan1 EXIT 1
+  OUTPUT "transition length 60 does not fit the lafan1 protocol's 65-frame windows"
+  ARGS eval --train ${walker} --test ${walker} --baseline interp --lengths 60)
+mib_add_cli_test(eval_bad_length EXIT 1 OUTPUT "--lengths"
+  ARGS eval --train ${walker} --test ${walker} --baseline interp --lengths 0)
+mib_add_cli_test(eval_mixed_skeletons EXIT 1 OUTPUT "must share one skeleton"
+  ARGS eval --train ${walker} --test "$MIB_SOURCE_DIR/tests/data/eval/slide.bvh"
+       --baseline interp)
+mib_add_cli_test(eval_not_bvh EXIT 1 OUTPUT "mib: error: .*walker_profile\\.json:1:1"
+  ARGS eval --train ${walker} --test ${walker_profile} --baseline interp)
+
+# Data root (skipped without it): the LaFAN1 theme classes of subject 4 appear in the output JSON.
+mib_add_cli_test(eval_lafan1_data_classes EXIT 0
+  OUTPUT "wrote eval_lafan1\\.json"
+  ARGS eval -q --train "$MIB_DATA/lafan1/full/walk4_subject1.bvh"
+       --test "$MIB_DATA/lafan1/full/obstacles3_subject4.bvh" --baseline interp
+       --json eval_lafan1.json)
+mib_add_cli_test(eval_splits_leave_no_test_files EXIT 1
+  OUTPUT "mib: error: --splits: none of the test files is in the test split"
+  ARGS eval --splits --train ${walker} --test ${walker} --baseline interp)

@@ -1,0 +1,267 @@
+// `mib eval`: score in-betweening methods on the LaFAN1 benchmark or the long-transition protocol.
+//
+//   mib eval --protocol lafan1|long --train FILES/DIRS... --test FILES/DIRS...
+//            (--model M | --baseline interp|zerovel [--baseline ...]) [--profile P.json]
+//            [--lengths 30,60,90] [--json out.json] [--report out.md]
+//
+// Several methods in one run share the reading, the windows and the training statistics, and the
+// report compares them. A summary table goes to stdout, progress to stderr.
+#include <fmt/core.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "mib/eval/baselines.h"
+#include "mib/eval/eval_clips.h"
+#include "mib/eval/in_betweener.h"
+#include "mib/eval/progress.h"
+#include "mib/eval/protocol.h"
+#include "mib/eval/report.h"
+#include "mib/eval/results_json.h"
+#include "mib/offline/dataset_split.h"
+#include "mib/offline/error.h"
+#include "mib/offline/profile_io.h"
+
+namespace mib::cli {
+namespace {
+
+struct EvalCommandOptions {
+  std::string protocol = "lafan1";
+  std::vector<std::string> train;
+  std::vector<std::string> test;
+  std::vector<std::string> models;
+  std::vector<std::string> baselines;
+  std::string profile;
+  std::vector<int> lengths;
+  std::string json;
+  std::string report;
+  int threads = 2;
+  bool splits = false;
+  bool quiet = false;
+};
+
+// The in-betweener for a trained model file. The runtime library that loads models is not built
+// yet; when it is, this returns its InBetweener and everything else already works.
+std::unique_ptr<eval::InBetweener> load_model(const std::string& path) {
+  throw Error("--model " + path + ": model evaluation needs the runtime (not built yet)");
+}
+
+// The command as a user would retype it; long file lists are shortened.
+std::string command_line(const EvalCommandOptions& options) {
+  auto paths = [](const std::vector<std::string>& list) {
+    std::string text;
+    const size_t shown = list.size() > 6 ? 3 : list.size();
+    for (size_t i = 0; i < shown; ++i) text += " " + list[i];
+    if (shown < list.size()) text += fmt::format(" ... ({} paths in all)", list.size());
+    return text;
+  };
+  std::string text = "mib eval --protocol " + options.protocol;
+  text += " --train" + paths(options.train);
+  text += " --test" + paths(options.test);
+  for (const std::string& model : options.models) text += " --model " + model;
+  for (const std::string& baseline : options.baselines) text += " --baseline " + baseline;
+  if (!options.profile.empty()) text += " --profile " + options.profile;
+  if (options.splits) text += " --splits";
+  if (!options.lengths.empty()) {
+    text += " --lengths ";
+    for (size_t i = 0; i < options.lengths.size(); ++i) {
+      text += fmt::format("{}{}", i == 0 ? "" : ",", options.lengths[i]);
+    }
+  }
+  if (!options.json.empty()) text += " --json " + options.json;
+  if (!options.report.empty()) text += " --report " + options.report;
+  return text;
+}
+
+std::vector<eval::EvalClip> read_set(const char* what, const std::vector<std::string>& arguments,
+                                     DatasetSplit split, const EvalCommandOptions& options,
+                                     eval::ProgressLine* progress) {
+  std::vector<std::string> paths = eval::expand_motion_inputs(arguments);
+  if (options.splits) {
+    paths = select_split(paths, split);
+    if (paths.empty()) {
+      throw Error(fmt::format("--splits: none of the {} files is in the {} split", what,
+                              dataset_split_name(split)));
+    }
+  }
+  if (!options.quiet) progress->start(fmt::format("reading {} files", what));
+  std::vector<eval::EvalClip> clips =
+      eval::read_eval_clips(paths, options.threads, [&](int done, int total) {
+        if (!options.quiet) progress->update("", done, total, "files");
+      });
+  if (!options.quiet) progress->finish();
+  return clips;
+}
+
+void print_summary(const eval::EvalResults& results) {
+  for (const std::string& key : results.metrics) {
+    const eval::MetricInfo* info = eval::find_metric(key);
+    if (info == nullptr) continue;
+    std::string line = fmt::format(
+        "{:<16}", info->unit.empty() ? info->title : info->title + " (" + info->unit + ")");
+    std::printf("%s", line.c_str());
+    for (const int length : results.lengths) std::printf(" %9d", length);
+    std::printf("\n");
+    auto row = [&](const std::string& name, const eval::MethodResults& method,
+                   const std::string& metric) {
+      std::printf("  %-14s", name.c_str());
+      for (const int length : results.lengths) {
+        const auto found = method.overall.find(length);
+        const double value = found == method.overall.end() ? NAN : found->second.value(metric);
+        if (std::isfinite(value)) {
+          std::printf(" %9.*f", info->decimals + 2, value);
+        } else {
+          std::printf(" %9s", "-");
+        }
+      }
+      std::printf("\n");
+    };
+    for (const eval::MethodResults& method : results.methods) {
+      row(method.display_name, method, key);
+    }
+    if (!info->ground_truth.empty() && !results.methods.empty()) {
+      row("ground truth", results.methods.front(), info->ground_truth);
+    }
+  }
+  if (!results.methods.empty()) {
+    std::printf("%-16s", "windows");
+    for (const int length : results.lengths) {
+      const auto& overall = results.methods.front().overall;
+      const auto found = overall.find(length);
+      std::printf(" %9lld", found == overall.end() ? 0LL : found->second.windows);
+    }
+    std::printf("\n");
+  }
+}
+
+void run_eval(EvalCommandOptions options) {
+  const eval::Protocol protocol = eval::parse_protocol(options.protocol);
+  if (options.models.empty() && options.baselines.empty()) {
+    throw Error("nothing to evaluate: give --baseline interp|zerovel (repeatable) or --model M");
+  }
+  if (options.threads < 1) throw Error("--threads must be at least 1");
+  // Build the methods first, so that a bad name fails before minutes of reading.
+  std::vector<std::unique_ptr<eval::InBetweener>> owned;
+  std::vector<std::string> seen;
+  for (const std::string& name : options.baselines) {
+    if (std::find(seen.begin(), seen.end(), name) != seen.end()) continue;
+    seen.push_back(name);
+    owned.push_back(eval::make_baseline(name));
+  }
+  for (const std::string& model : options.models) owned.push_back(load_model(model));
+  std::vector<eval::InBetweener*> methods;
+  for (const auto& method : owned) methods.push_back(method.get());
+
+  eval::ProgressLine progress(stderr, isatty(fileno(stderr)) != 0);
+  const std::vector<eval::EvalClip> train =
+      read_set("training", options.train, DatasetSplit::kTrain, options, &progress);
+  const std::vector<eval::EvalClip> test =
+      read_set("test", options.test, DatasetSplit::kTest, options, &progress);
+
+  eval::EvalOptions eval_options;
+  eval_options.protocol = protocol;
+  eval_options.lengths = options.lengths;
+  if (!options.profile.empty()) {
+    if (protocol == eval::Protocol::kLafan1) {
+      std::fprintf(stderr,
+                   "mib: note: the lafan1 protocol fixes its conventions; --profile is not used\n");
+    } else {
+      SkeletonProfile base;
+      try {
+        base = derive_profile(test.front().clip);
+      } catch (const Error&) {
+        // The file may define every field; if not, validation below names what is missing.
+      }
+      eval_options.profile = read_profile(options.profile, base);
+    }
+  }
+  if (!options.quiet) progress.start("evaluating");
+  const eval::EvalResults results = eval::evaluate(
+      train, test, methods, eval_options,
+      [&](const std::string& stage, long long done, long long total) {
+        if (!options.quiet)
+          progress.update(stage, done, total, stage == "statistics" ? "files" : "windows");
+      });
+  if (!options.quiet) progress.finish();
+
+  print_summary(results);
+  if (!options.json.empty()) {
+    eval::write_results_json(results, options.json);
+    std::fprintf(stderr, "mib: wrote %s\n", options.json.c_str());
+  }
+  if (!options.report.empty()) {
+    eval::ReportOptions report_options;
+    report_options.command = command_line(options);
+    const std::vector<std::string> written =
+        eval::write_report(results, options.report, report_options);
+    std::fprintf(stderr, "mib: wrote %s and %zu figures beside it\n", options.report.c_str(),
+                 written.size() - 1);
+  }
+}
+
+}  // namespace
+
+void register_eval_command(CLI::App& app) {
+  auto options = std::make_shared<EvalCommandOptions>();
+  CLI::App* command = app.add_subcommand(
+      "eval", "Score in-betweening methods: the LaFAN1 benchmark or long transitions");
+  command
+      ->add_option("--protocol", options->protocol,
+                   "lafan1: the standard benchmark (L2Q, L2P, NPSS at 5/15/30/45 frames); long: "
+                   "30-120 frames with foot skate, joint updates and target reach")
+      ->check(CLI::IsMember({"lafan1", "long"}))
+      ->capture_default_str();
+  command
+      ->add_option("--train", options->train,
+                   "BVH files or folders whose windows give the L2P statistics")
+      ->required()
+      ->type_name("FILES/DIRS");
+  command->add_option("--test", options->test, "BVH files or folders to evaluate on")
+      ->required()
+      ->type_name("FILES/DIRS");
+  command->add_option("--model", options->models, "A trained model file")->type_name("M");
+  command
+      ->add_option("--baseline", options->baselines,
+                   "interp or zerovel; repeat (or separate with commas) to compare several")
+      ->delimiter(',')
+      ->check(CLI::IsMember(eval::baseline_names()))
+      ->type_name("NAME");
+  command
+      ->add_option("--profile", options->profile,
+                   "Skeleton profile JSON (long protocol: units and feet); default: derived")
+      ->type_name("P.json");
+  command->add_option("--lengths", options->lengths, "Transition lengths in frames, e.g. 30,60,90")
+      ->delimiter(',')
+      ->check(CLI::PositiveNumber)
+      ->type_name("N,N,...");
+  command->add_option("--json", options->json, "Write the results as JSON")->type_name("FILE");
+  command
+      ->add_option("--report", options->report,
+                   "Write a markdown report, with SVG figures beside it")
+      ->type_name("FILE.md");
+  command->add_flag("--splits", options->splits,
+                    "Keep only the training takes of --train and the test takes of --test, by the "
+                    "project's fixed splits (shared/data/README.md), so both may name one folder");
+  command->add_option("--threads", options->threads, "Threads reading files")
+      ->capture_default_str();
+  command->add_flag("-q,--quiet", options->quiet, "No progress on stderr");
+  command->footer(
+      "Files: train and test folders are searched for .bvh files; all clips must share one\n"
+      "skeleton and frame rate. Motion classes come from the file names (Bandai Namco content,\n"
+      "LaFAN1 theme).\n"
+      "Examples:\n"
+      "  mib eval --train lafan1/full/*_subject[123].bvh --test lafan1/full/*_subject4.bvh \\\n"
+      "           --baseline interp --baseline zerovel --json out.json --report out.md\n"
+      "  mib eval --protocol long --profile profiles/bandai-namco.json --splits \\\n"
+      "           --train bandai-namco --test bandai-namco --baseline interp --lengths 30,60,90");
+  command->callback([options] { run_eval(*options); });
+}
+
+}  // namespace mib::cli
