@@ -50,7 +50,9 @@ PaeOutput PaeNetworkImpl::forward(const torch::Tensor& windows) {
   out.latent = torch::elu(encoder2_norm_(encoder2_(hidden)));
 
   // Spectrum of each latent channel over the window.
-  const torch::Tensor spectrum = torch::fft::rfft(out.latent, samples_, /*dim=*/2);
+  // The norm is spelled out (it is the default): with it left as nullopt, GCC 12 warns of an
+  // uninitialised optional inside the inlined torch wrapper.
+  const torch::Tensor spectrum = torch::fft::rfft(out.latent, samples_, /*dim=*/2, "backward");
   const torch::Tensor power = torch::view_as_real(spectrum).pow(2).sum(-1);  // [B, P, T/2 + 1]
   const torch::Tensor ac_power = power.slice(2, 1);
   const torch::Tensor total = ac_power.sum(2);

@@ -1,4 +1,4 @@
-// The Periodic Autoencoder on a synthetic walk whose limbs swing at a known frequency: training
+// The Periodic Autoencoder on a synthetic walk whose joints oscillate at a known frequency: training
 // finds the frequency, the phase advances with time, and checkpoints resume exactly.
 #include "mib/train/pae_trainer.h"
 
@@ -17,7 +17,6 @@ namespace {
 
 constexpr double kFrequency = 1.5;
 
-// A small, fast configuration: the data are one clip and its mirror (720 windows).
 // The default network (5 channels, 2 s windows, batch 32) with a learning rate 30 times the
 // default and one 12-epoch cosine cycle, so that it converges on 360 windows in a few seconds.
 PaeOptions small_options() {
@@ -43,63 +42,37 @@ double median(std::vector<double> values) {
   return values[values.size() / 2];
 }
 
-class PaeSyntheticWalk : public ::testing::Test {
- protected:
-  // Trains once for all tests of the suite (a few seconds).
-  static void SetUpTestSuite() {
-    set_torch_threads(1);
-    clips_ = new std::vector<PaeClip>(
-        test::synthetic_pae_clips(test::make_synthetic_walk(kFrequency, 6.0), true));
-    const PaeOptions options = small_options();
-    dataset_ = new PaeDataset(*clips_, window_samples(options.window_s, 30.0));
-    trainer_ = new PaeTrainer(options, dataset_->num_joints(), 30.0);
-    while (!trainer_->finished()) {
-      const PaeEpochReport report = trainer_->train_epoch(*dataset_);
-      std::printf("epoch %d loss %.5f lr %.2e %.2f s\n", report.epoch + 1, report.loss,
-                  report.learning_rate, report.seconds);
-    }
-    phases_ = new PhaseSeries(trainer_->model().extract(clips_->front().curves));
+// One test, so that ctest (which runs each test in its own process) trains only once.
+TEST(PaeTrainer, LearnsTheFrequencyAndPhaseOfASyntheticWalk) {
+  set_torch_threads(1);
+  const std::vector<PaeClip> clips =
+      test::synthetic_pae_clips(test::make_synthetic_walk(kFrequency, 6.0), true);
+  const PaeOptions options = small_options();
+  const PaeDataset dataset(clips, window_samples(options.window_s, 30.0));
+  ASSERT_EQ(dataset.num_windows(), 360);
+  PaeTrainer trainer(options, dataset.num_joints(), 30.0);
+  while (!trainer.finished()) {
+    const PaeEpochReport report = trainer.train_epoch(dataset);
+    std::printf("epoch %d: loss %.5f, lr %.2e, %.2f s\n", report.epoch + 1, report.loss,
+                report.learning_rate, report.seconds);
   }
-  static void TearDownTestSuite() {
-    delete phases_;
-    delete trainer_;
-    delete dataset_;
-    delete clips_;
+  const std::vector<double>& losses = trainer.loss_history();
+  ASSERT_EQ(losses.size(), static_cast<size_t>(options.epochs));
+  EXPECT_LT(losses.back(), 0.5 * losses.front()) << "the loss should fall";
+
+  const PhaseSeries series = trainer.model().extract(clips.front().curves);
+  for (int k = 0; k < series.num_channels(); ++k) {
+    std::printf("channel %d: amplitude %.3f, mean frequency %.3f Hz\n", k,
+                series.amplitude.col(k).mean(), series.frequency.col(k).mean());
   }
-
-  static std::vector<PaeClip>* clips_;
-  static PaeDataset* dataset_;
-  static PaeTrainer* trainer_;
-  static PhaseSeries* phases_;
-};
-
-std::vector<PaeClip>* PaeSyntheticWalk::clips_ = nullptr;
-PaeDataset* PaeSyntheticWalk::dataset_ = nullptr;
-PaeTrainer* PaeSyntheticWalk::trainer_ = nullptr;
-PhaseSeries* PaeSyntheticWalk::phases_ = nullptr;
-
-TEST_F(PaeSyntheticWalk, LossFalls) {
-  const std::vector<double>& losses = trainer_->loss_history();
-  ASSERT_EQ(losses.size(), static_cast<size_t>(small_options().epochs));
-  EXPECT_LT(losses.back(), 0.5 * losses.front());
-}
-
-TEST_F(PaeSyntheticWalk, DominantChannelFindsTheSwingFrequency) {
-  const PhaseSeries& series = *phases_;
   const int c = dominant_channel(series);
   std::vector<double> frequencies;
   for (int f = 0; f < series.num_frames(); ++f) frequencies.push_back(series.frequency(f, c));
-  for (int k = 0; k < series.num_channels(); ++k) {
-    std::printf("channel %d: amplitude %.3f frequency %.3f Hz\n", k, series.amplitude.col(k).mean(),
-                series.frequency.col(k).mean());
-  }
-  std::printf("dominant channel %d, median frequency %.3f Hz\n", c, median(frequencies));
-  EXPECT_NEAR(median(frequencies), kFrequency, 0.05 * kFrequency);
-}
+  std::printf("dominant channel %d: median frequency %.3f Hz\n", c, median(frequencies));
+  EXPECT_NEAR(median(frequencies), kFrequency, 0.05 * kFrequency)
+      << "the dominant channel's frequency";
 
-TEST_F(PaeSyntheticWalk, DominantPhaseAdvancesMonotonically) {
-  const PhaseSeries& series = *phases_;
-  const int c = dominant_channel(series);
+  // The phase moves forward on every frame, by f / fps on average.
   double total = 0.0;
   int backwards = 0;
   for (int f = 0; f + 1 < series.num_frames(); ++f) {
@@ -107,9 +80,9 @@ TEST_F(PaeSyntheticWalk, DominantPhaseAdvancesMonotonically) {
     backwards += step <= 0.0f;
     total += step;
   }
-  EXPECT_EQ(backwards, 0);
-  // On average the phase advances by f / fps per frame.
-  EXPECT_NEAR(total / (series.num_frames() - 1), kFrequency / 30.0, 0.1 * kFrequency / 30.0);
+  EXPECT_EQ(backwards, 0) << "frames where the dominant phase does not advance";
+  EXPECT_NEAR(total / (series.num_frames() - 1), kFrequency / 30.0, 0.1 * kFrequency / 30.0)
+      << "mean phase advance per frame";
 }
 
 TEST(PaeTrainer, ResumingACheckpointGivesTheSameWeights) {

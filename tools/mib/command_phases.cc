@@ -99,7 +99,8 @@ void run_phases(const PhasesOptions& options) {
         files.begin() + static_cast<long>(std::min(files.size(), start + kFilesPerBatch)));
     const std::vector<train::PaeClip> clips = train::read_pae_clips(
         batch, profile, model.options().cutoff_hz, /*mirrored=*/true, options.threads);
-    for (const train::PaeClip& clip : clips) {
+    for (size_t i = 0; i < clips.size(); ++i) {
+      const train::PaeClip& clip = clips[i];
       if (clip.num_joints != model.num_joints()) {
         throw Error(fmt::format("{} has {} joints; {} was trained on {}", clip.path,
                                 clip.num_joints, options.model, model.num_joints()));
@@ -112,10 +113,11 @@ void run_phases(const PhasesOptions& options) {
       write_phase_file(
           phases, (fs::path(options.out) / phase_file_name(clip.path, clip.mirrored)).string());
       ++written;
-    }
-    if (!options.quiet) {
-      progress.update("", static_cast<long long>(start + batch.size()),
-                      static_cast<long long>(files.size()), "files");
+      // Clips come as original then mirror.
+      if (!options.quiet && clip.mirrored) {
+        progress.update("", static_cast<long long>(start + (i + 1) / 2),
+                        static_cast<long long>(files.size()), "files");
+      }
     }
   }
   if (!options.quiet) progress.finish();

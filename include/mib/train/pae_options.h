@@ -1,11 +1,11 @@
 // Options of a Periodic Autoencoder (DeepPhase) training run: the network's shape, the input
 // filtering, the optimiser and its schedule, and how many windows an epoch visits.
 //
-// The defaults follow the reference configuration (5 channels, a 2 s window, batch 32, AdamW at
-// 1e-4 with cosine warm restarts every 10 epochs, 10 epochs, seed 23456, a 3.25 Hz low-pass),
-// except that an epoch visits a random subset of at most 100,000 windows, so that a full training
-// on the Bandai Namco or LaFAN1 training split fits in well under an hour on two CPU cores. Every
-// option is recorded in the checkpoint, so a model file says how it was made.
+// The defaults follow the reference configuration (5 channels, a 2 s window, a 3.25 Hz low-pass,
+// batch 32, AdamW at 1e-4 with cosine warm restarts after epochs 10, 30, 70, ..., 10 epochs, seed
+// 23456), except that an epoch visits a random subset of at most 50,000 windows, so that a full
+// training on the Bandai Namco or LaFAN1 training split fits in well under an hour on two CPU
+// cores. Every option is recorded in the checkpoint, so a model file says how it was made.
 #ifndef MIB_TRAIN_PAE_OPTIONS_H_
 #define MIB_TRAIN_PAE_OPTIONS_H_
 
@@ -26,7 +26,7 @@ struct PaeOptions {
   int restart_period = 10;          // epochs of the first cosine cycle, >= 1
   int restart_multiplier = 2;       // each cycle is this many times longer than the last, >= 1
   // Windows per epoch: a fresh random subset each epoch; 0 = every window of the data.
-  long long max_windows_per_epoch = 100'000;
+  long long max_windows_per_epoch = 50'000;
   std::uint64_t seed = 23456;  // weight initialisation and the per-epoch shuffles
 };
 
