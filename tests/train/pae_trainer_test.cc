@@ -1,5 +1,5 @@
-// The Periodic Autoencoder on a synthetic walk whose joints oscillate at a known frequency: training
-// finds the frequency, the phase advances with time, and checkpoints resume exactly.
+// The Periodic Autoencoder on a synthetic walk whose joints oscillate at a known frequency:
+// training finds the frequency, the phase advances with time, and checkpoints resume exactly.
 #include "mib/train/pae_trainer.h"
 
 #include <gtest/gtest.h>
