@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 
+#include "mib/offline/xml_escape.h"
+
 namespace mib::eval {
 namespace {
 
@@ -15,29 +17,6 @@ constexpr const char* kPalette[] = {"#0072B2", "#D55E00", "#009E73", "#CC79A7",
 
 const char* colour(size_t index) {
   return kPalette[index % (sizeof(kPalette) / sizeof(*kPalette))];
-}
-
-std::string escape(const std::string& text) {
-  std::string out;
-  for (const char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
 }
 
 std::string tick_label(double value) {
@@ -53,7 +32,7 @@ std::string header(double width, double height, const std::string& title) {
       "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
       "<text x=\"{3}\" y=\"22\" text-anchor=\"middle\" font-size=\"15\" "
       "font-weight=\"bold\">{2}</text>\n",
-      width, height, escape(title), width / 2);
+      width, height, xml_escape(title), width / 2);
 }
 
 struct Range {
@@ -91,7 +70,7 @@ Range y_axis(std::string* svg, const Range& data, double left, double right, dou
       "<line x1=\"{0}\" y1=\"{2}\" x2=\"{3}\" y2=\"{2}\" stroke=\"#333\"/>\n"
       "<text transform=\"translate({6:.1f} {4:.1f}) rotate(-90)\" "
       "text-anchor=\"middle\">{5}</text>\n",
-      left, top, bottom, right, (top + bottom) / 2, escape(label), left - 54);
+      left, top, bottom, right, (top + bottom) / 2, xml_escape(label), left - 54);
   return range;
 }
 
@@ -103,7 +82,7 @@ void legend(std::string* svg, const std::vector<std::string>& names,
         "<line x1=\"{0}\" y1=\"{1:.1f}\" x2=\"{2}\" y2=\"{1:.1f}\" stroke=\"{3}\" "
         "stroke-width=\"3\"{4}/>\n<text x=\"{5}\" y=\"{6:.1f}\">{7}</text>\n",
         x, row, x + 22, colour(i), dashed[i] ? " stroke-dasharray=\"5 3\"" : "", x + 28, row + 4,
-        escape(names[i]));
+        xml_escape(names[i]));
   }
 }
 
@@ -165,7 +144,7 @@ std::string line_chart_svg(const std::string& title, const std::string& x_label,
                        bottom + 18, tick_label(x));
   }
   svg += fmt::format("<text x=\"{:.1f}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n",
-                     (left + right) / 2, bottom + 40, escape(x_label));
+                     (left + right) / 2, bottom + 40, xml_escape(x_label));
   std::vector<std::string> names;
   std::vector<bool> dashed;
   for (size_t i = 0; i < series.size(); ++i) {
@@ -189,7 +168,7 @@ std::string line_chart_svg(const std::string& title, const std::string& x_label,
       svg += fmt::format(
           "<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"3.5\" fill=\"{}\"><title>{}: {} at {}</title>"
           "</circle>\n",
-          px(s.x[k]), py(s.y[k]), colour(i), escape(s.name), tick_label(s.y[k]),
+          px(s.x[k]), py(s.y[k]), colour(i), xml_escape(s.name), tick_label(s.y[k]),
           tick_label(s.x[k]));
     }
   }
@@ -239,13 +218,13 @@ std::string bar_chart_svg(const std::string& title, const std::string& y_label,
           "<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" fill=\"{}\">"
           "<title>{} / {}: {}</title></rect>\n",
           x0 + bar * static_cast<double>(i), std::min(y, base), bar - 2, std::abs(base - y),
-          colour(i), escape(groups[g].label),
-          escape(i < series_names.size() ? series_names[i] : ""), tick_label(v));
+          colour(i), xml_escape(groups[g].label),
+          xml_escape(i < series_names.size() ? series_names[i] : ""), tick_label(v));
     }
     const double centre = x0 + bar * series_count / 2;
     svg += fmt::format(
         "<text transform=\"translate({:.1f} {}) rotate(-40)\" text-anchor=\"end\">{}</text>\n",
-        centre, bottom + 14, escape(groups[g].label));
+        centre, bottom + 14, xml_escape(groups[g].label));
   }
   legend(&svg, series_names, std::vector<bool>(series_names.size(), false), right + 20, top + 10);
   svg += "</svg>\n";

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "mib/offline/error.h"
+#include "mib/offline/xml_escape.h"
 
 namespace mib {
 namespace {
@@ -24,29 +25,6 @@ constexpr double kPanelGap = 18.0;
 constexpr double kPad = 3.0;  // keeps the sawtooth's ends off the row's edges
 // Opacity levels: neighbouring frames of equal level share one bar, which keeps long clips small.
 constexpr int kOpacityLevels = 48;
-
-std::string escape(const std::string& text) {
-  std::string out;
-  for (const char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
 
 std::string num(double value) { return fmt::format("{:.1f}", value); }
 
@@ -234,7 +212,7 @@ std::string phase_plot_svg(const std::vector<PhaseFile>& files, const PhasePlotO
       "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" "
       "viewBox=\"0 0 {0} {1}\" font-family=\"Helvetica, Arial, sans-serif\">\n",
       num(width), num(height));
-  svg += "<title>" + escape(title) + "</title>\n";
+  svg += "<title>" + xml_escape(title) + "</title>\n";
   svg +=
       "<style>\n"
       ".bg{fill:#ffffff}.row{fill:#0b1220}.amp{fill:#3b82f6;shape-rendering:crispEdges}\n"
@@ -253,8 +231,8 @@ std::string phase_plot_svg(const std::vector<PhaseFile>& files, const PhasePlotO
       "</style>\n";
   svg += fmt::format("<rect class=\"bg\" x=\"0\" y=\"0\" width=\"{}\" height=\"{}\"/>\n",
                      num(width), num(height));
-  svg +=
-      fmt::format("<text class=\"title\" x=\"{}\" y=\"28\">{}</text>\n", num(kLeft), escape(title));
+  svg += fmt::format("<text class=\"title\" x=\"{}\" y=\"28\">{}</text>\n", num(kLeft),
+                     xml_escape(title));
   // Legend.
   double lx = kLeft;
   svg += fmt::format(
@@ -292,7 +270,7 @@ std::string phase_plot_svg(const std::vector<PhaseFile>& files, const PhasePlotO
     svg += fmt::format(
         "<text class=\"heading\" x=\"{}\" y=\"{}\">{}{} &#183; {} frames at {:.4g} fps &#183; {} "
         "channels</text>\n",
-        num(kLeft), num(y + 16), escape(file.source), file.mirrored ? " (mirrored)" : "",
+        num(kLeft), num(y + 16), xml_escape(file.source), file.mirrored ? " (mirrored)" : "",
         series.num_frames(), series.fps, series.num_channels());
     svg += fmt::format("<text class=\"sub\" x=\"{}\" y=\"{}\">median frequency</text>\n",
                        num(canvas.plot_right() + 10), num(y + 16));
@@ -336,7 +314,7 @@ std::string phase_plot_svg(const std::vector<PhaseFile>& files, const PhasePlotO
       svg += fmt::format(
           "<text class=\"label\" x=\"{}\" y=\"{}\" text-anchor=\"end\">{}</text>\n"
           "<text class=\"sub\" x=\"{}\" y=\"{}\" text-anchor=\"end\">channel {}</text>\n",
-          num(kLeft - 10), num(y + 0.5 * kRowHeight), escape(channel_name(options, c)),
+          num(kLeft - 10), num(y + 0.5 * kRowHeight), xml_escape(channel_name(options, c)),
           num(kLeft - 10), num(y + 0.5 * kRowHeight + 15), c + 1);
       svg += fmt::format("<text class=\"label\" x=\"{}\" y=\"{}\">{:.2f} Hz</text>\n",
                          num(canvas.plot_right() + 10), num(y + 0.5 * kRowHeight),
