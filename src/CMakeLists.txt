@@ -4,6 +4,12 @@ add_library(mib_core STATIC ${MIB_CORE_SOURCES})
 target_include_directories(mib_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(mib_core PUBLIC Eigen3::Eigen PRIVATE mib_compile_options)
 
+# mib_runtime: the embeddable in-betweening runtime (model file, network, controller, C API).
+# Depends on mib_core and Eigen only.
+file(GLOB MIB_RUNTIME_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/runtime/*.cc)
+add_library(mib_runtime STATIC ${MIB_RUNTIME_SOURCES})
+target_link_libraries(mib_runtime PUBLIC mib_core PRIVATE mib_compile_options)
+
 # mib_offline: file formats (BVH, GLB, assimp import) and JSON profiles.
 file(GLOB MIB_OFFLINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/offline/*.cc)
 add_library(mib_offline STATIC ${MIB_OFFLINE_SOURCES})
@@ -26,7 +32,7 @@ if(MIB_BUILD_TRAINING)
   file(GLOB MIB_TRAIN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/train/*.cc)
   add_library(mib_train STATIC ${MIB_TRAIN_SOURCES})
   target_link_libraries(mib_train
-    PUBLIC mib_offline
+    PUBLIC mib_offline mib_runtime
     PRIVATE mib_compile_options "${TORCH_LIBRARIES}" nlohmann_json::nlohmann_json fmt::fmt
             Threads::Threads)
   target_precompile_headers(mib_train PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/train/torch_pch.h)

@@ -20,6 +20,13 @@ foreach(source ${MIB_CORE_TESTS})
   mib_add_test(core_${stem} SOURCES ${source} LIBS mib_core LABELS unit)
 endforeach()
 
+file(GLOB MIB_RUNTIME_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/runtime/*_test.cc)
+foreach(source ${MIB_RUNTIME_TESTS})
+  get_filename_component(stem ${source} NAME_WE)
+  # The runtime links no file-format library; tests that need BVH or JSON add mib_offline.
+  mib_add_test(runtime_${stem} SOURCES ${source} LIBS mib_runtime mib_offline LABELS unit)
+endforeach()
+
 file(GLOB MIB_OFFLINE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/offline/*_test.cc)
 foreach(source ${MIB_OFFLINE_TESTS})
   get_filename_component(stem ${source} NAME_WE)

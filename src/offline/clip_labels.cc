@@ -48,6 +48,18 @@ const ClipLabelCatalog::Names& ClipLabelCatalog::names_for(const std::string& da
   return datasets_.emplace(dataset_dir, std::move(names)).first->second;
 }
 
+void ClipLabelCatalog::add_dataset_of(const std::string& clip_path) {
+  const std::string dataset_dir = std::filesystem::path(clip_path).parent_path().parent_path().string();
+  const std::string dir = dataset_dir.empty() ? "." : dataset_dir;
+  if (datasets_.count(dir) != 0) return;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(dir + "/cfg/style_label.txt", ec) &&
+      !std::filesystem::is_regular_file(dir + "/cfg/content_label.txt", ec)) {
+    return;
+  }
+  names_for(dir);
+}
+
 std::optional<ClipLabels> ClipLabelCatalog::read(const std::string& clip_path) {
   const std::filesystem::path clip(clip_path);
   std::filesystem::path label_path = clip;

@@ -15,6 +15,7 @@
 #include "mib/offline/dataset_file.h"
 #include "mib/offline/error.h"
 #include "mib/offline/phase_file.h"
+#include "mib/offline/profile_io.h"
 
 namespace mib {
 namespace {
@@ -152,6 +153,19 @@ double TargetOffsetSampler::next(int frame, int num_frames) {
   return target_offset_frames(unit_draw(rng_), frame, num_frames, offset_min_, offset_max_);
 }
 
+namespace {
+
+// The clip's skeleton as a BVH file with one frame, the rest pose.
+std::string rest_skeleton_bvh(const Clip& clip) {
+  Clip rest;
+  rest.skeleton = clip.skeleton;
+  rest.frame_time = clip.frame_time;
+  rest.frames.push_back(rest_pose(clip.skeleton));
+  return format_bvh(rest);
+}
+
+}  // namespace
+
 DatasetBuildResult build_dataset(const DatasetBuildOptions& options, const std::string& out_path,
                                  const std::function<void(const DatasetBuildProgress&)>& progress) {
   if (!(options.offset_min > 0.0) || !(options.offset_max >= options.offset_min) ||
@@ -164,6 +178,7 @@ DatasetBuildResult build_dataset(const DatasetBuildOptions& options, const std::
 
   // Labels first: the style one-hot's size must be known before the first row is written.
   ClipLabelCatalog catalog;
+  for (const std::string& clip : options.vocabulary_clips) catalog.add_dataset_of(clip);
   std::vector<std::optional<ClipLabels>> labels;
   labels.reserve(options.clips.size());
   for (const std::string& clip : options.clips) {
@@ -180,6 +195,7 @@ DatasetBuildResult build_dataset(const DatasetBuildOptions& options, const std::
 
   DatasetHeader header;
   header.profile = options.profile.name;
+  header.profile_json = format_profile(options.profile);
   header.frame_rate = options.profile.frame_rate;
   header.style_labels = catalog.styles();
   header.content_labels = catalog.contents();
@@ -244,6 +260,7 @@ DatasetBuildResult build_dataset(const DatasetBuildOptions& options, const std::
         shape = dataset_shape(sequence, options, phases ? phases->series.num_channels() : 0,
                               static_cast<int>(style_names.size()));
         writer = std::make_unique<DatasetWriter>(out_path, shape->layout);
+        header.skeleton_bvh = rest_skeleton_bvh(clip);
         encoder = std::make_unique<TrainingSampleEncoder>(shape->layout, shape->bone_joints);
         x.resize(shape->layout.input_size());
         y.resize(shape->layout.output_size());

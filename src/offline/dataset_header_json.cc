@@ -81,6 +81,8 @@ std::string format_dataset_header(const DatasetHeader& h) {
   j["input_stats"] = {{"mean", h.input_mean}, {"std", h.input_std}};
   j["output_stats"] = {{"mean", h.output_mean}, {"std", h.output_std}};
   j["profile"] = h.profile;
+  if (!h.profile_json.empty()) j["profile_definition"] = ordered_json::parse(h.profile_json);
+  if (!h.skeleton_bvh.empty()) j["skeleton_bvh"] = h.skeleton_bvh;
   j["frame_rate"] = h.frame_rate;
   j["bones"] = h.bones;
   j["bone_joints"] = h.bone_joints;
@@ -147,6 +149,8 @@ DatasetHeader parse_dataset_header(const std::string& text, const std::string& s
   h.output_mean = r.list<float>(os, "mean", out);
   h.output_std = r.list<float>(os, "std", out);
   h.profile = r.get<std::string>(j, "profile");
+  if (j.contains("profile_definition")) h.profile_json = j["profile_definition"].dump(2);
+  if (j.contains("skeleton_bvh")) h.skeleton_bvh = r.get<std::string>(j, "skeleton_bvh");
   h.frame_rate = r.get<double>(j, "frame_rate");
   h.bones = r.list<std::string>(j, "bones", static_cast<size_t>(h.dims.joints));
   h.bone_joints = r.list<int>(j, "bone_joints", static_cast<size_t>(h.dims.joints));

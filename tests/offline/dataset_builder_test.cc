@@ -78,6 +78,12 @@ TEST(DatasetBuilder, BuildsOneSamplePerFramePairOfEveryClipAndMirror) {
   EXPECT_EQ(h.contacts,
             (std::vector<std::string>{"LeftHand", "RightHand", "LeftFoot", "RightFoot"}));
   EXPECT_EQ(h.profile, "test-biped");
+  // The character travels with the data: the whole profile and the skeleton at rest.
+  EXPECT_EQ(format_profile(parse_profile(h.profile_json, "header")),
+            format_profile(data.options.profile));
+  const Clip rest = parse_bvh(h.skeleton_bvh, "header");
+  EXPECT_TRUE(skeletons_equal(rest.skeleton, read_bvh(data.clips[0]).skeleton, 1e-9));
+  EXPECT_EQ(rest.num_frames(), 1);
   EXPECT_EQ(h.build.phases, data.phases_dir);
   EXPECT_EQ(h.build.offset_policy, "shrink-to-clip");
   EXPECT_EQ(h.sources, data.clips);
@@ -334,6 +340,51 @@ TEST(DatasetBuilder, StyleLabelsBecomeOneHotKeysAndSequenceLabels) {
               unlabelled.clips[0] +
                   ": --styles needs style labels, but there is no walk1_subject1.json beside it");
   }
+}
+
+// Two labelled datasets; the clips of one split may all come from one of them, yet the style
+// one-hot must be the same for every split so that a model trained on one reads the other.
+TEST(DatasetBuilder, StyleVocabularyComesFromEveryDatasetOfTheDataNotOnlyTheSplit) {
+  test::ScratchDir dir;
+  std::vector<std::string> all_clips;
+  for (const std::string set : {"set-a", "set-b"}) {
+    std::filesystem::create_directories(dir.path() / set / "cfg");
+    std::filesystem::create_directories(dir.path() / set / "data");
+    write_file_atomically(dir.file(set + "/cfg/content_label.txt"), set + "_walk\n");
+    write_file_atomically(dir.file(set + "/cfg/style_label.txt"),
+                          set + "_happy\n" + set + "_sad\n");
+    for (const std::string take : {"001", "010"}) {
+      const std::string stem = dir.file(set + "/data/" + set + "_walk_happy_" + take);
+      write_bvh(test::make_random_clip(test::make_biped(), 20, 3), stem + ".bvh");
+      write_file_atomically(stem + ".json", "{\"content\": 0, \"style\": 1}");
+      all_clips.push_back(stem + ".bvh");
+    }
+  }
+  DatasetBuildOptions options;
+  options.profile = test::biped_feature_profile();
+  options.styles = true;
+  options.mirror = false;
+  options.vocabulary_clips = all_clips;
+  options.clips = {all_clips[3]};  // one set-b clip only
+  build_dataset(options, dir.file("test.mibdata"));
+  options.clips = {all_clips[0], all_clips[2]};
+  build_dataset(options, dir.file("train.mibdata"));
+  const DatasetReader test_set(dir.file("test.mibdata"));
+  const DatasetReader train_set(dir.file("train.mibdata"));
+  const std::vector<std::string> expected = {"set-a_happy", "set-a_sad", "set-b_happy",
+                                             "set-b_sad"};
+  EXPECT_EQ(test_set.header().style_labels, expected);
+  EXPECT_EQ(train_set.header().style_labels, expected);
+  EXPECT_TRUE(test_set.layout() == train_set.layout());
+  EXPECT_EQ(test_set.header().input_labels, train_set.header().input_labels);
+  EXPECT_EQ(test_set.header().output_labels, train_set.header().output_labels);
+  EXPECT_EQ(test_set.header().style_labels[test_set.header().sequences[0].style], "set-b_sad");
+  // Without a vocabulary, only the clips' own datasets count.
+  options.vocabulary_clips.clear();
+  options.clips = {all_clips[3]};
+  build_dataset(options, dir.file("alone.mibdata"));
+  EXPECT_EQ(DatasetReader(dir.file("alone.mibdata")).header().style_labels,
+            (std::vector<std::string>{"set-b_happy", "set-b_sad"}));
 }
 
 TEST(DatasetBuilder, BadOffsetRangeAndNoClipsAreErrors) {

@@ -117,6 +117,7 @@ void run_prepare(const PrepareOptions& o) {
   }
   const std::vector<std::string> files = find_motion_files(o.data);
   options.clips = select_split(files, split);
+  options.vocabulary_clips = files;
   if (options.clips.empty()) {
     throw Error(fmt::format("no clips in the {} split of {} ({} .bvh files found)", o.split,
                             o.data.size() == 1 ? o.data[0] : "the --data paths", files.size()));

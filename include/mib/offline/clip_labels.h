@@ -25,6 +25,11 @@ class ClipLabelCatalog {
   // file) for a label file that is malformed or whose ids have no name.
   std::optional<ClipLabels> read(const std::string& clip_path);
 
+  // Adds the label sets of the clip's dataset without reading the clip's labels (nothing when
+  // the dataset has no label lists). Reading the vocabulary from every clip of a data folder,
+  // not only from one split's clips, gives the train and test datasets the same style one-hot.
+  void add_dataset_of(const std::string& clip_path);
+
   // Every label name of every dataset seen so far, in order of first appearance (datasets in the
   // order of the clips read, names in file order): the style one-hot follows this order.
   const std::vector<std::string>& styles() const { return styles_; }

@@ -30,6 +30,9 @@ inline constexpr const char* kOffsetPolicy = "shrink-to-clip";
 struct DatasetBuildOptions {
   SkeletonProfile profile;
   std::vector<std::string> clips;    // BVH files, in the order their samples are written
+  // Clips whose datasets define the label vocabulary (the style one-hot), read before `clips`:
+  // give every clip of the data folders so that train and test builds agree. Empty: `clips`.
+  std::vector<std::string> vocabulary_clips;
   std::string split = "all";         // recorded in the header
   std::string phases_dir;            // empty: no phases (P = 0)
   bool skip_missing_phases = false;  // skip clips without phase files instead of failing

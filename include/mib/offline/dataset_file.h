@@ -67,7 +67,12 @@ struct DatasetHeader {
   std::vector<std::string> contacts;        // contact sensor bone names (C)
   std::vector<std::string> style_labels;    // the S styles of the one-hot (when dims.styles > 0)
   std::vector<std::string> content_labels;  // content classes, for evaluation by class
-  std::string profile;
+  std::string profile;  // the profile's name
+  // The whole profile as JSON (profile_io.h) and the skeleton of the clips as a BVH file with one
+  // rest frame, so that a model trained on the dataset can describe its character. Empty in files
+  // written before they were added.
+  std::string profile_json;
+  std::string skeleton_bvh;
   double frame_rate = 30.0;
   DatasetBuildRecord build;
   std::vector<std::string> sources;  // clip files
