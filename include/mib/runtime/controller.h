@@ -1,0 +1,176 @@
+// The autoregressive in-betweening controller: steps a character frame by frame from its current
+// state toward a keyframe that must be reached at a given frame (reference-system.md section 6,
+// paper section 3).
+//
+// Each step encodes the state (the same encoders training used), runs the network once and
+// blends its two predictions of the next frame: the ego-centric one (in the character's root
+// frame) and the goal-centric one (in the target's frame), with weight w = (elapsed / duration)^2,
+// so the character moves freely early in a transition and is pulled onto the target as time runs
+// out. Phases advance by the predicted frequencies and are pulled toward the predicted phase
+// vectors, so motion keeps cycling however long the transition. Predicted contacts feed back
+// and lock the feet (foot_ik.h); bone lengths are restored (pose_assembly.h).
+//
+// At the keyframe's frame the reach error of the prediction is recorded, then the state is set
+// to the keyframe exactly, so the next segment starts from it. The output pose blends into the
+// keyframe over the last `blend_in` of a segment; the autoregressive state does not (as in the
+// reference, the correction is for display only).
+//
+// Everything is in metres and seconds at the model's frame rate, world space, Y up. Buffers are
+// sized in the constructor and start(); step() allocates nothing.
+#ifndef MIB_RUNTIME_CONTROLLER_H_
+#define MIB_RUNTIME_CONTROLLER_H_
+
+#include <functional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "mib/core/character_state.h"
+#include "mib/core/contacts.h"
+#include "mib/core/motion_sequence.h"
+#include "mib/core/output_decoder.h"
+#include "mib/runtime/control_series.h"
+#include "mib/runtime/foot_ik.h"
+#include "mib/runtime/model.h"
+#include "mib/runtime/moe_network.h"
+#include "mib/runtime/pose_assembly.h"
+
+namespace mib {
+
+// A pose to reach: every joint of the controller's skeleton in world space (metres), its
+// character root and the posture bones' velocities (metres per second; empty means at rest).
+struct KeyPose {
+  GlobalPose pose;
+  RootTransform root;
+  std::vector<Vec3> velocities;
+};
+
+// The keyframe at `frame` of `sequence`, with the sequence's (smoothed) root and the bones'
+// velocities, exactly as training sees a target.
+KeyPose key_pose_at_frame(const MotionSequence& sequence, std::span<const int> bone_joints,
+                          int frame);
+
+// A root path for trajectory control: ground position, facing direction (unit, horizontal) and
+// velocity at a time in seconds (the controller's clock: 0 at start()).
+struct PathPoint {
+  Vec3 position = Vec3::Zero();
+  Vec3 direction = Vec3::UnitZ();
+  Vec3 velocity = Vec3::Zero();
+};
+using RootPath = std::function<PathPoint(double time)>;
+
+struct ControllerOptions {
+  MoeOptions network;
+  bool bidirectional = true;  // blend toward the goal-centric predictions
+  bool foot_ik = true;        // lock feet from predicted contacts
+  bool restore_bone_lengths = true;
+  double blend_in = 0.1;             // output blends into the key over this part of a segment
+  double foot_release = 0.1;         // feet unlock over this last part of a segment
+  double trajectory_control = 0.75;  // tau: how strongly a path replaces the predicted keys
+  double style_control = 0.75;       // how strongly a segment's style replaces predicted styles
+  int phase_warmup_frames = 30;      // context frames that bootstrap the phases (0: none)
+};
+
+struct ReachError {
+  double position_m = 0.0;    // mean over posture bones of the world position error
+  double rotation_rad = 0.0;  // mean over posture bones of the world rotation angle
+};
+
+class InBetweeningController {
+ public:
+  // `model` must outlive the controller and pass validate_model().
+  explicit InBetweeningController(const RuntimeModel& model, ControllerOptions options = {});
+
+  // The model's skeleton in metres (build context sequences from this skeleton's clips).
+  const Skeleton& skeleton() const { return skeleton_; }
+  const SkeletonProfile& profile() const { return model_->profile; }
+  const std::vector<int>& bone_joints() const { return model_->bone_joints; }
+  const FeatureLayout& layout() const { return layout_; }
+  double fps() const { return model_->profile.frame_rate; }
+
+  // Begins at `frame` of `context` (a sequence of the model's skeleton at the model's frame
+  // rate, e.g. built by build_motion_sequence): the pose, the bones' velocities, the roots of the
+  // past second, the past contacts; the clock restarts at 0. False with *error when the
+  // sequence does not fit the model.
+  bool start(const MotionSequence& context, int frame, std::string* error);
+
+  // The keyframe to reach `frames` (>= 1) frames from now, moving in `style` (S weights; empty
+  // keeps the current style). False with *error for a bad request.
+  bool set_target(const KeyPose& key, int frames, std::span<const float> style, std::string* error);
+  // Trajectory control along a path (empty: none). The path is sampled at the controller's clock.
+  void set_path(RootPath path) { path_ = std::move(path); }
+
+  // Advances one frame toward the target. Requires a target with frames left.
+  void step();
+
+  int frame() const { return frame_; }  // frames since start()
+  int frames_to_target() const { return target_frame_ - frame_; }
+  bool has_target() const { return target_frame_ > frame_; }
+
+  // The pose to show (blend-in applied) and the autoregressive state's pose.
+  const GlobalPose& pose() const { return output_pose_; }
+  const GlobalPose& state_pose() const { return state_pose_; }
+  const RootTransform& root() const { return root_; }
+  // Smoothed predicted contacts of the last step (one per profile sensor).
+  std::span<const float> contacts() const { return series_.contacts(series_.pivot()); }
+  // Phases at now (P channels).
+  PhaseSample phase(int channel) const { return series_.phase(series_.pivot(), channel); }
+  // The reach error of the prediction at the last keyframe reached (before the state was set to
+  // the keyframe); valid after the step that reached it.
+  const ReachError& last_reach_error() const { return reach_error_; }
+  // The gate weights of the last step.
+  const Eigen::VectorXf& gate() const { return network_.gate(); }
+
+ private:
+  // Loads everything but the phases from `context` at `frame`: pose, bones, roots, contacts.
+  void load_context(const MotionSequence& context, int frame);
+  void set_target_state(const KeyPose& key);
+  void set_bones_from_pose(const GlobalPose& pose, std::span<const Vec3> velocities);
+  void run_network(double time_to_target);
+  void update_phases(bool shift_contacts);
+  void apply_path_and_style();
+  void compose_output();
+
+  const RuntimeModel* model_;
+  ControllerOptions options_;
+  FeatureLayout layout_;
+  Skeleton skeleton_;
+  MoeNetwork network_;
+  PoseAssembler assembler_;
+  FootLocker feet_;
+  std::vector<ContactSensor> sensors_;
+  int root_joint_ = -1;
+
+  // State.
+  ControlSeries series_;
+  RootTransform root_;
+  Vec3 root_velocity_ = Vec3::Zero();
+  std::vector<BoneState> bones_;
+  GlobalPose state_pose_;
+  GlobalPose output_pose_;
+  int frame_ = 0;
+
+  // The segment.
+  KeyPose key_;
+  TargetState target_;
+  int segment_start_ = 0;
+  int target_frame_ = 0;
+  std::vector<float> segment_style_;
+  bool have_segment_style_ = false;
+  RootPath path_;
+  ReachError reach_error_;
+
+  // Scratch buffers (sized once).
+  CharacterState current_;
+  TrajectoryState trajectory_;
+  Eigen::VectorXf x_, y_;
+  std::vector<BoneState> ego_bones_, goal_bones_;
+  std::vector<TrajectoryKey> ego_keys_, goal_keys_;
+  std::vector<float> key_styles_;
+  std::vector<float> contact_values_;
+  std::vector<PhaseUpdate> phase_updates_;
+};
+
+}  // namespace mib
+
+#endif  // MIB_RUNTIME_CONTROLLER_H_

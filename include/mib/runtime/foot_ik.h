@@ -1,0 +1,75 @@
+// Foot locking from predicted contacts (reference-system.md section 7.2), with an analytic
+// two-bone solver instead of the reference's iterative one: it reaches any reachable target
+// exactly, keeps the knee in its current bending plane, and never flips the knee.
+//
+// Feet are the profile's contact sensors that sit low in the rest pose (below a quarter of the
+// root bone's height above the lowest joint): both feet of a biped, all four paws of a dog; hands
+// are left alone. Each foot has a lock target that persists between frames:
+//   target <- lerp(target, foot position, 1 - c)
+// for contact value c in [0, 1], so a foot in contact stays where it touched down and a foot in
+// the air follows the prediction. The two bones above the foot joint (thigh and shin) are turned
+// so the sensor reaches the target; the foot keeps its world rotation. A target further than
+// `max_stretch` of the leg length from the predicted foot is released, so a mistaken contact
+// cannot drag the leg.
+#ifndef MIB_RUNTIME_FOOT_IK_H_
+#define MIB_RUNTIME_FOOT_IK_H_
+
+#include <span>
+#include <vector>
+
+#include "mib/core/contacts.h"
+#include "mib/core/kinematics.h"
+#include "mib/core/skeleton.h"
+#include "mib/runtime/pose_assembly.h"
+
+namespace mib {
+
+class FootLocker {
+ public:
+  FootLocker() = default;
+  // `sensors` are the profile's contact sensors (contacts.h), in contact-feature order;
+  // `root_joint` the profile's root bone.
+  FootLocker(const Skeleton& skeleton, const std::vector<ContactSensor>& sensors, int root_joint,
+             const PoseAssembler* assembler);
+
+  int num_feet() const { return static_cast<int>(feet_.size()); }
+  // The contact-feature index of each foot.
+  int foot_sensor(int foot) const { return feet_[static_cast<size_t>(foot)].sensor; }
+
+  // Lock targets at the feet of `pose` (a fresh start or a jump).
+  void reset(const GlobalPose& pose);
+  // Updates the targets from `contacts` (one per sensor, in [0, 1]) and solves the legs of
+  // `pose`. Allocates nothing.
+  void apply(std::span<const float> contacts, GlobalPose* pose);
+
+  // Where the sensor of `foot` is on `pose`.
+  Vec3 sensor_position(const GlobalPose& pose, int foot) const;
+
+  double max_stretch = 0.35;  // of the leg length
+
+ private:
+  struct Foot {
+    int sensor = -1;  // index into the contact features
+    int joint = -1;   // the foot joint
+    int knee = -1;    // its parent
+    int hip = -1;     // the knee's parent
+    Vec3 target = Vec3::Zero();
+    double leg_length = 0.0;
+  };
+  void solve(const Foot& foot, const Vec3& sensor_target, GlobalPose* pose) const;
+
+  const Skeleton* skeleton_ = nullptr;
+  const PoseAssembler* assembler_ = nullptr;
+  std::vector<ContactSensor> sensors_;
+  std::vector<Foot> feet_;
+};
+
+// Two-bone inverse kinematics: turns `hip` and `knee` (world rotations, in place) so that the
+// joint below the knee moves from `foot` to `target` (clamped to the reachable range); returns
+// the new foot position. `bend_axis_hint` is used when the leg is straight.
+Vec3 solve_two_bone(const Vec3& hip_position, const Vec3& knee_position, const Vec3& foot,
+                    const Vec3& target, const Vec3& bend_axis_hint, Quat* hip, Quat* knee);
+
+}  // namespace mib
+
+#endif  // MIB_RUNTIME_FOOT_IK_H_

@@ -1,0 +1,418 @@
+#include "mib/runtime/controller.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "mib/core/character_root.h"
+#include "mib/core/clip_ops.h"
+#include "mib/core/input_encoder.h"
+#include "mib/core/output_decoder.h"
+#include "mib/core/rotation.h"
+
+namespace mib {
+namespace {
+
+constexpr double kTwoPi = 6.283185307179586;
+
+Vec3 lerp(const Vec3& a, const Vec3& b, double t) { return a + t * (b - a); }
+
+// Spherical interpolation of unit vectors (falls back to a normalised lerp when they are
+// (anti)parallel).
+Vec3 slerp_direction(const Vec3& a, const Vec3& b, double t) {
+  const double cos_angle = std::clamp(a.dot(b), -1.0, 1.0);
+  if (cos_angle > 0.9995 || cos_angle < -0.9995) {
+    const Vec3 v = lerp(a, b, t);
+    return v.squaredNorm() > 1e-12 ? Vec3(v.normalized()) : a;
+  }
+  const double angle = std::acos(cos_angle);
+  const double s = std::sin(angle);
+  return (std::sin((1.0 - t) * angle) / s) * a + (std::sin(t * angle) / s) * b;
+}
+
+Quat yaw_rotation(const Vec3& direction, const Quat& fallback) {
+  if (direction.x() * direction.x() + direction.z() * direction.z() < 1e-12) return fallback;
+  return quat_from_yaw(std::atan2(direction.x(), direction.z()));
+}
+
+// The reference's contact smoothing: a symmetric cubic ease around 0.5.
+float smooth_contact(float value) {
+  const float x = std::clamp(value, 0.0f, 1.0f);
+  if (x < 0.5f) return 0.5f * (2.0f * x) * (2.0f * x) * (2.0f * x);
+  const float y = 2.0f - 2.0f * x;
+  return 1.0f - 0.5f * y * y * y;
+}
+
+}  // namespace
+
+KeyPose key_pose_at_frame(const MotionSequence& sequence, std::span<const int> bone_joints,
+                          int frame) {
+  KeyPose key;
+  key.pose = sequence.poses[static_cast<size_t>(frame)];
+  key.root = sequence.roots.roots[static_cast<size_t>(frame)];
+  std::vector<BoneState> bones(bone_joints.size());
+  bone_states_at_frame(sequence, bone_joints, frame, bones);
+  key.velocities.resize(bones.size());
+  for (size_t b = 0; b < bones.size(); ++b) key.velocities[b] = bones[b].velocity;
+  return key;
+}
+
+InBetweeningController::InBetweeningController(const RuntimeModel& model, ControllerOptions options)
+    : model_(&model),
+      options_(options),
+      layout_(model.dims),
+      skeleton_(model.skeleton),
+      network_(model, options.network) {
+  for (int j = 0; j < skeleton_.num_joints(); ++j) {
+    Joint& joint = skeleton_.mutable_joint(j);
+    joint.offset *= model.profile.unit_scale;
+    if (joint.end_site) *joint.end_site *= model.profile.unit_scale;
+  }
+  root_joint_ = skeleton_.find(model.profile.root_bone);
+  std::string error;
+  resolve_contact_sensors(model.profile, skeleton_, &sensors_, &error);
+  assembler_ = PoseAssembler(skeleton_, model.bone_joints);
+  feet_ = FootLocker(skeleton_, sensors_, std::max(root_joint_, 0), &assembler_);
+
+  const FeatureDims& d = model.dims;
+  series_ = ControlSeries(d, model.profile.frame_rate);
+  bones_.resize(static_cast<size_t>(d.joints));
+  ego_bones_.resize(static_cast<size_t>(d.joints));
+  goal_bones_.resize(static_cast<size_t>(d.joints));
+  ego_keys_.resize(kFutureKeys);
+  goal_keys_.resize(kFutureKeys);
+  key_styles_.assign(static_cast<size_t>(kPhaseUpdateKeys * d.styles), 0.0f);
+  contact_values_.assign(static_cast<size_t>(d.contacts), 0.0f);
+  phase_updates_.resize(static_cast<size_t>(kPhaseUpdateKeys * d.phase_channels));
+  segment_style_.assign(static_cast<size_t>(d.styles), 0.0f);
+  current_.resize(d);
+  trajectory_.styles.assign(static_cast<size_t>(kFeatureKeys * d.styles), 0.0f);
+  target_.resize(d.joints);
+  x_.setZero(layout_.input_size());
+  y_.setZero(layout_.output_size());
+  const int n = skeleton_.num_joints();
+  state_pose_.positions.assign(static_cast<size_t>(n), Vec3::Zero());
+  state_pose_.rotations.assign(static_cast<size_t>(n), Quat::Identity());
+  output_pose_ = state_pose_;
+  key_.pose = state_pose_;
+  key_.velocities.assign(static_cast<size_t>(d.joints), Vec3::Zero());
+}
+
+void InBetweeningController::set_bones_from_pose(const GlobalPose& pose,
+                                                 std::span<const Vec3> velocities) {
+  for (size_t b = 0; b < bones_.size(); ++b) {
+    const size_t j = static_cast<size_t>(model_->bone_joints[b]);
+    BoneState& bone = bones_[b];
+    bone.position = pose.positions[j];
+    bone.forward = pose.rotations[j] * Vec3::UnitZ();
+    bone.up = pose.rotations[j] * Vec3::UnitY();
+    bone.velocity = b < velocities.size() ? velocities[b] : Vec3::Zero();
+  }
+}
+
+void InBetweeningController::load_context(const MotionSequence& context, int frame) {
+  const double fps = context.fps();
+  const double now = frame / fps;
+  for (int i = 0; i < series_.samples(); ++i) {
+    const double t = now + series_.sample_time(i);
+    series_.root(i) = context.roots.root_at_time(t);
+    series_.velocity(i) = context.roots.velocity_at_time(t);
+  }
+  const int n = context.num_frames();
+  for (int i = 0; i <= series_.pivot(); ++i) {
+    const int f = reflect_index(frame - (series_.pivot() - i), n);
+    std::span<float> c = series_.contacts(i);
+    const std::vector<float>& source = context.contacts[static_cast<size_t>(f)];
+    for (size_t s = 0; s < c.size() && s < source.size(); ++s) c[s] = source[s];
+  }
+  state_pose_ = context.poses[static_cast<size_t>(frame)];
+  bone_states_at_frame(context, model_->bone_joints, frame, bones_);
+  root_ = context.roots.roots[static_cast<size_t>(frame)];
+  root_velocity_ = context.roots.velocities[static_cast<size_t>(frame)];
+}
+
+void InBetweeningController::set_target_state(const KeyPose& key) {
+  target_.root = key.root;
+  for (size_t b = 0; b < target_.bones.size(); ++b) {
+    const size_t j = static_cast<size_t>(model_->bone_joints[b]);
+    BoneState& bone = target_.bones[b];
+    bone.position = key.pose.positions[j];
+    bone.forward = key.pose.rotations[j] * Vec3::UnitZ();
+    bone.up = key.pose.rotations[j] * Vec3::UnitY();
+    bone.velocity = b < key.velocities.size() ? key.velocities[b] : Vec3::Zero();
+  }
+}
+
+bool InBetweeningController::start(const MotionSequence& context, int frame, std::string* error) {
+  if (context.clip.skeleton.num_joints() != skeleton_.num_joints()) {
+    *error = "the context has " + std::to_string(context.clip.skeleton.num_joints()) +
+             " joints, the model's skeleton " + std::to_string(skeleton_.num_joints());
+    return false;
+  }
+  for (int j = 0; j < skeleton_.num_joints(); ++j) {
+    if (context.clip.skeleton.joint(j).name != skeleton_.joint(j).name) {
+      *error = "joint " + std::to_string(j) + " of the context is " +
+               context.clip.skeleton.joint(j).name + ", the model's is " + skeleton_.joint(j).name;
+      return false;
+    }
+  }
+  if (frame < 0 || frame >= context.num_frames()) {
+    *error = "context frame " + std::to_string(frame) + " is outside 0.." +
+             std::to_string(context.num_frames() - 1);
+    return false;
+  }
+  if (std::abs(context.fps() - fps()) > 1e-6 * fps()) {
+    *error = "the context runs at " + std::to_string(context.fps()) + " fps, the model at " +
+             std::to_string(fps());
+    return false;
+  }
+  series_.fill(context.roots.roots[static_cast<size_t>(frame)], segment_style_, {});
+  // Teacher-forced warm-up: the network steps through the context frames before `frame`, aiming
+  // at `frame` itself (a real future pose, as in training), and only its phase updates are kept.
+  // This bootstraps the phase manifold from the motion instead of starting at zero amplitude.
+  if (model_->dims.phase_channels > 0 && options_.phase_warmup_frames > 0) {
+    const KeyPose aim = key_pose_at_frame(context, model_->bone_joints, frame);
+    set_target_state(aim);
+    const int first = std::max(0, frame - options_.phase_warmup_frames);
+    for (int g = first; g < frame; ++g) {
+      load_context(context, g);
+      run_network(static_cast<double>(frame - g) / fps());
+      update_phases(false);
+    }
+  }
+  load_context(context, frame);
+  output_pose_ = state_pose_;
+  feet_.reset(state_pose_);
+  frame_ = 0;
+  segment_start_ = 0;
+  target_frame_ = 0;
+  reach_error_ = {};
+  return true;
+}
+
+bool InBetweeningController::set_target(const KeyPose& key, int frames,
+                                        std::span<const float> style, std::string* error) {
+  if (frames < 1) {
+    *error = "a keyframe must lie at least one frame ahead, got " + std::to_string(frames);
+    return false;
+  }
+  if (key.pose.positions.size() != static_cast<size_t>(skeleton_.num_joints()) ||
+      key.pose.rotations.size() != static_cast<size_t>(skeleton_.num_joints())) {
+    *error = "the keyframe pose has " + std::to_string(key.pose.positions.size()) +
+             " joints, the model's skeleton " + std::to_string(skeleton_.num_joints());
+    return false;
+  }
+  if (!style.empty() && style.size() != segment_style_.size()) {
+    *error = "the style has " + std::to_string(style.size()) + " weights, the model " +
+             std::to_string(segment_style_.size());
+    return false;
+  }
+  key_ = key;
+  if (key_.velocities.size() != bones_.size()) key_.velocities.assign(bones_.size(), Vec3::Zero());
+  set_target_state(key_);
+  segment_start_ = frame_;
+  target_frame_ = frame_ + frames;
+  have_segment_style_ = !style.empty();
+  if (have_segment_style_) std::copy(style.begin(), style.end(), segment_style_.begin());
+  return true;
+}
+
+void InBetweeningController::run_network(double time_to_target) {
+  current_.root = root_;
+  current_.root_velocity = root_velocity_;
+  std::copy(bones_.begin(), bones_.end(), current_.bones.begin());
+  series_.key_contacts(current_.contacts);
+  series_.key_phases(current_.phases);
+  series_.keys(&trajectory_.keys, trajectory_.styles);
+  encode_input(layout_, current_, trajectory_, target_, time_to_target, x_);
+  network_.predict(x_, y_);
+}
+
+void InBetweeningController::update_phases(bool shift_contacts) {
+  const int channels = model_->dims.phase_channels;
+  if (shift_contacts || channels > 0) series_.shift_phases_and_contacts();
+  if (channels == 0) return;
+  decode_phase_update(layout_, y_, phase_updates_);
+  const double dt = 1.0 / fps();
+  for (int k = 0; k < kPhaseUpdateKeys; ++k) {
+    const int sample = series_.key_sample(kFirstPhaseUpdateKey + k);
+    for (int c = 0; c < channels; ++c) {
+      const PhaseUpdate& u = phase_updates_[static_cast<size_t>(k * channels + c)];
+      PhaseSample& p = series_.phase(sample, c);
+      const float frequency = std::abs(u.frequency);
+      const float advanced = wrap_phase(p.phase + frequency * dt);
+      const float predicted = wrap_phase(std::atan2(u.x, u.y) / kTwoPi);
+      // The angular midpoint of the advanced and the predicted phase.
+      p.phase = wrap_phase(advanced + 0.5f * phase_difference(advanced, predicted));
+      p.amplitude = std::abs(u.amplitude);
+      p.frequency = frequency;
+    }
+  }
+}
+
+void InBetweeningController::apply_path_and_style() {
+  const double tau = options_.trajectory_control;
+  const float style_tau = static_cast<float>(options_.style_control);
+  for (int i = series_.pivot(); i < series_.samples(); ++i) {
+    if (path_) {
+      const PathPoint p = path_((frame_ + 1) / fps() + series_.sample_time(i));
+      RootTransform& root = series_.root(i);
+      root.position = lerp(root.position, Vec3(p.position.x(), 0.0, p.position.z()), tau);
+      const Vec3 dir = slerp_direction(root.forward(), p.direction.normalized(), tau);
+      root.rotation = yaw_rotation(dir, root.rotation);
+      series_.velocity(i) = lerp(series_.velocity(i), p.velocity, tau);
+    }
+    if (have_segment_style_) {
+      std::span<float> s = series_.style(i);
+      for (size_t k = 0; k < s.size(); ++k) s[k] += style_tau * (segment_style_[k] - s[k]);
+    }
+  }
+}
+
+void InBetweeningController::step() {
+  if (!has_target()) return;
+  const double fps_value = fps();
+  const double duration = target_frame_ - segment_start_;
+  const double elapsed = frame_ + 1 - segment_start_;
+  double w = std::clamp(elapsed / duration, 0.0, 1.0);
+  w = (options_.bidirectional && model_->dims.goal_outputs) ? w * w : 0.0;
+
+  series_.shift_trajectory();
+  apply_path_and_style();
+  run_network((target_frame_ - frame_) / fps_value);
+
+  // Root: ego in the current root's frame, goal in the target's.
+  RootPrediction ego_root, goal_root;
+  decode_root(layout_, y_, root_, &ego_root);
+  goal_root = ego_root;
+  if (model_->dims.goal_outputs) decode_goal_root(layout_, y_, target_.root, &goal_root);
+  RootTransform next_root;
+  next_root.position = lerp(ego_root.root.position, goal_root.root.position, w);
+  next_root.rotation = ego_root.root.rotation.slerp(w, goal_root.root.rotation).normalized();
+  const Vec3 next_velocity = lerp(ego_root.velocity, goal_root.velocity, w);
+  series_.root(series_.pivot()) = next_root;
+  series_.velocity(series_.pivot()) = next_velocity;
+
+  // Future keys.
+  decode_trajectory(layout_, y_, next_root, ego_keys_);
+  if (model_->dims.goal_outputs) {
+    decode_goal_trajectory(layout_, y_, target_.root, goal_keys_);
+  } else {
+    std::copy(ego_keys_.begin(), ego_keys_.end(), goal_keys_.begin());
+  }
+  for (int k = 0; k < kFutureKeys; ++k) {
+    const TrajectoryKey& e = ego_keys_[static_cast<size_t>(k)];
+    const TrajectoryKey& g = goal_keys_[static_cast<size_t>(k)];
+    const int sample = series_.key_sample(kFirstFutureKey + k);
+    RootTransform& root = series_.root(sample);
+    root.position = lerp(e.position, g.position, w);
+    root.rotation = yaw_rotation(slerp_direction(e.direction, g.direction, w), root.rotation);
+    series_.velocity(sample) = lerp(e.velocity, g.velocity, w);
+  }
+  if (model_->dims.styles > 0) {
+    decode_key_styles(layout_, y_, key_styles_);
+    const int styles = model_->dims.styles;
+    for (int k = 0; k < kPhaseUpdateKeys; ++k) {
+      std::span<float> s = series_.style(series_.key_sample(kTrajectoryPivot + k));
+      for (int i = 0; i < styles; ++i) {
+        s[static_cast<size_t>(i)] =
+            std::clamp(key_styles_[static_cast<size_t>(k * styles + i)], 0.0f, 1.0f);
+      }
+    }
+  }
+
+  // Posture: average the integrated and the predicted position (reference section 6.2 D).
+  decode_posture(layout_, y_, next_root, ego_bones_);
+  if (model_->dims.goal_outputs) {
+    decode_goal_posture(layout_, y_, target_, goal_bones_);
+  } else {
+    std::copy(ego_bones_.begin(), ego_bones_.end(), goal_bones_.begin());
+  }
+  for (size_t b = 0; b < bones_.size(); ++b) {
+    const BoneState& e = ego_bones_[b];
+    const BoneState& g = goal_bones_[b];
+    BoneState& bone = bones_[b];
+    const Vec3 velocity = lerp(e.velocity, g.velocity, w);
+    const Vec3 predicted = lerp(e.position, g.position, w);
+    bone.position = 0.5 * (bone.position + velocity / fps_value) + 0.5 * predicted;
+    bone.forward = slerp_direction(e.forward, g.forward, w);
+    bone.up = slerp_direction(e.up, g.up, w);
+    bone.velocity = velocity;
+  }
+
+  // Contacts and phases.
+  decode_contacts(layout_, y_, contact_values_);
+  update_phases(true);
+  std::span<float> contacts = series_.contacts(series_.pivot());
+  for (size_t c = 0; c < contacts.size(); ++c) contacts[c] = smooth_contact(contact_values_[c]);
+  series_.interpolate_future_keys();
+
+  root_ = next_root;
+  root_velocity_ = next_velocity;
+  ++frame_;
+
+  assembler_.assemble(bones_, options_.restore_bone_lengths, &state_pose_);
+  if (options_.foot_ik && feet_.num_feet() > 0) {
+    // Feet unlock toward the end of a segment so that the keyframe's feet can be reached.
+    const double left = (target_frame_ - frame_) / duration;
+    const double release =
+        options_.foot_release > 0.0 ? std::clamp(left / options_.foot_release, 0.0, 1.0) : 1.0;
+    for (size_t c = 0; c < contact_values_.size(); ++c) {
+      contact_values_[c] = contacts[c] * static_cast<float>(release);
+    }
+    feet_.apply(contact_values_, &state_pose_);
+  }
+  // The network sees the final pose next frame (keeping its own velocities).
+  for (size_t b = 0; b < bones_.size(); ++b) {
+    const size_t j = static_cast<size_t>(model_->bone_joints[b]);
+    bones_[b].position = state_pose_.positions[j];
+    bones_[b].forward = state_pose_.rotations[j] * Vec3::UnitZ();
+    bones_[b].up = state_pose_.rotations[j] * Vec3::UnitY();
+  }
+
+  if (frame_ == target_frame_) {
+    ReachError error;
+    for (size_t b = 0; b < bones_.size(); ++b) {
+      const size_t j = static_cast<size_t>(model_->bone_joints[b]);
+      error.position_m += (state_pose_.positions[j] - key_.pose.positions[j]).norm();
+      error.rotation_rad += quat_angle_between(state_pose_.rotations[j], key_.pose.rotations[j]);
+    }
+    error.position_m /= static_cast<double>(bones_.size());
+    error.rotation_rad /= static_cast<double>(bones_.size());
+    reach_error_ = error;
+    // Arrive: the state becomes the keyframe (the network's velocities are kept where the key
+    // has none).
+    for (size_t b = 0; b < bones_.size(); ++b) {
+      const size_t j = static_cast<size_t>(model_->bone_joints[b]);
+      state_pose_.positions[j] = key_.pose.positions[j];
+      state_pose_.rotations[j] = key_.pose.rotations[j];
+      bones_[b].position = key_.pose.positions[j];
+      bones_[b].forward = key_.pose.rotations[j] * Vec3::UnitZ();
+      bones_[b].up = key_.pose.rotations[j] * Vec3::UnitY();
+      if (key_.velocities[b].squaredNorm() > 0.0) bones_[b].velocity = key_.velocities[b];
+    }
+    root_ = key_.root;
+    series_.root(series_.pivot()) = key_.root;
+    feet_.reset(state_pose_);
+  }
+  compose_output();
+}
+
+void InBetweeningController::compose_output() {
+  output_pose_ = state_pose_;
+  const double duration = target_frame_ - segment_start_;
+  const double window = options_.blend_in * duration;
+  const double left = target_frame_ - frame_;
+  if (window <= 0.0 || left >= window || left <= 0.0) return;
+  const double t = 1.0 - left / window;
+  for (size_t b = 0; b < bones_.size(); ++b) {
+    const size_t j = static_cast<size_t>(model_->bone_joints[b]);
+    output_pose_.rotations[j] =
+        state_pose_.rotations[j].slerp(t, key_.pose.rotations[j]).normalized();
+  }
+  // Positions follow from the blended rotations below the root bone, so bone lengths hold.
+  const size_t root = static_cast<size_t>(model_->bone_joints[0]);
+  output_pose_.positions[root] = lerp(state_pose_.positions[root], key_.pose.positions[root], t);
+  assembler_.update_descendants(model_->bone_joints[0], &output_pose_);
+}
+
+}  // namespace mib
