@@ -1,9 +1,12 @@
 cmake_minimum_required(VERSION 3.25)
-project(mib VERSION 0.1.0 LANGUAGES CXX)
+project(mib VERSION 0.1.0 LANGUAGES C CXX)
 
 # Layered targets, dependencies pointing one way:
 #   mib_core     motion math (skeleton, poses, clips, kinematics, mirroring): Eigen only
+#   mib_runtime  the embeddable in-betweening runtime (model file, network, controller, C API):
+#                mib_core and Eigen only
 #   mib_offline  file formats and profiles (BVH, GLB, assimp import, JSON profiles)
+#   mib_eval     the evaluation harness; mib_train the LibTorch training layer
 #   mib          the command-line tool, at the edge
 option(MIB_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MIB_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
@@ -15,6 +18,7 @@ option(MIB_BUILD_TRAINING "Build the LibTorch training layer (mib_train, mib tra
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_C_STANDARD 11)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
@@ -40,6 +44,7 @@ endif()
 
 add_subdirectory(src)
 add_subdirectory(tools)
+add_subdirectory(examples/c_api)
 
 if(MIB_BUILD_TESTS)
   enable_testing()

@@ -22,7 +22,7 @@ find_package(Threads REQUIRED)
 file(GLOB MIB_EVAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/eval/*.cc)
 add_library(mib_eval STATIC ${MIB_EVAL_SOURCES})
 target_link_libraries(mib_eval
-  PUBLIC mib_offline
+  PUBLIC mib_offline mib_runtime
   PRIVATE mib_compile_options nlohmann_json::nlohmann_json fmt::fmt Threads::Threads)
 
 # mib_train: LibTorch training of the Periodic Autoencoder (learned phases). Its public headers are
@@ -36,4 +36,14 @@ if(MIB_BUILD_TRAINING)
     PRIVATE mib_compile_options "${TORCH_LIBRARIES}" nlohmann_json::nlohmann_json fmt::fmt
             Threads::Threads)
   target_precompile_headers(mib_train PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/train/torch_pch.h)
+  # The commit a model was trained from, recorded in its metadata (as of the last configure; empty
+  # outside a git checkout).
+  execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                  OUTPUT_VARIABLE MIB_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET
+                  RESULT_VARIABLE git_result)
+  if(NOT git_result EQUAL 0)
+    set(MIB_GIT_COMMIT "")
+  endif()
+  set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/train/moe_trainer.cc APPEND PROPERTY
+               COMPILE_DEFINITIONS MIB_GIT_COMMIT="${MIB_GIT_COMMIT}")
 endif()

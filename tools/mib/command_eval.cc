@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -21,6 +22,7 @@
 #include "mib/eval/baselines.h"
 #include "mib/eval/eval_clips.h"
 #include "mib/eval/in_betweener.h"
+#include "mib/eval/model_in_betweener.h"
 #include "mib/eval/progress.h"
 #include "mib/eval/protocol.h"
 #include "mib/eval/report.h"
@@ -47,10 +49,12 @@ struct EvalCommandOptions {
   bool quiet = false;
 };
 
-// The in-betweener for a trained model file. The runtime library that loads models is not built
-// yet; when it is, this returns its InBetweener and everything else already works.
-std::unique_ptr<eval::InBetweener> load_model(const std::string& path) {
-  throw Error("--model " + path + ": model evaluation needs the runtime (not built yet)");
+// The in-betweener for a trained model file (the runtime controller).
+std::unique_ptr<eval::InBetweener> load_model(const std::string& path, int threads) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw Error("--model " + path + ": no such file");
+  return std::make_unique<eval::ModelInBetweener>(path, ControllerOptions{}, threads);
 }
 
 // The command as a user would retype it; long file lists are shortened.
@@ -155,7 +159,9 @@ void run_eval(EvalCommandOptions options) {
     seen.push_back(name);
     owned.push_back(eval::make_baseline(name));
   }
-  for (const std::string& model : options.models) owned.push_back(load_model(model));
+  for (const std::string& model : options.models) {
+    owned.push_back(load_model(model, options.threads));
+  }
   std::vector<eval::InBetweener*> methods;
   for (const auto& method : owned) methods.push_back(method.get());
 
@@ -249,7 +255,7 @@ void register_eval_command(CLI::App& app) {
   command->add_flag("--splits", options->splits,
                     "Keep only the training takes of --train and the test takes of --test, by the "
                     "project's fixed splits (shared/data/README.md), so both may name one folder");
-  command->add_option("--threads", options->threads, "Threads reading files")
+  command->add_option("--threads", options->threads, "Threads reading files and running models")
       ->capture_default_str();
   command->add_flag("-q,--quiet", options->quiet, "No progress on stderr");
   command->footer(

@@ -1,0 +1,45 @@
+// A trained model as an evaluation method: each request is in-betweened by the runtime
+// controller (mib/runtime/controller.h) from its context frames to its target, knowing the
+// transition length and nothing of the ground truth in between.
+//
+// The context frames become a motion sequence of the model's character (the same path as
+// training: units, roots, contacts), the controller starts at the last context frame (the
+// earlier ones bootstrap the phases) and steps n + 1 frames to the target; the n frames before
+// the target are returned. The target's bone velocities are unknown to the benchmark and are
+// given as zero. Requests run in parallel on `threads` threads, one controller each.
+#ifndef MIB_EVAL_MODEL_IN_BETWEENER_H_
+#define MIB_EVAL_MODEL_IN_BETWEENER_H_
+
+#include <memory>
+#include <string>
+
+#include "mib/eval/in_betweener.h"
+#include "mib/runtime/controller.h"
+#include "mib/runtime/model.h"
+
+namespace mib::eval {
+
+class ModelInBetweener : public InBetweener {
+ public:
+  // Throws mib::Error when the file cannot be read.
+  ModelInBetweener(const std::string& path, ControllerOptions options = {}, int threads = 2);
+
+  std::string name() const override { return name_; }
+  std::string display_name() const override { return display_name_; }
+  void in_between(const InBetweenBatch& batch, std::vector<std::vector<Pose>>* out) override;
+
+  const RuntimeModel& model() const { return model_; }
+  // Mean reach error at the targets of the last batch, before the final correction.
+  const ReachError& mean_reach_error() const { return mean_reach_; }
+
+ private:
+  RuntimeModel model_;
+  ControllerOptions options_;
+  int threads_;
+  std::string name_, display_name_;
+  ReachError mean_reach_;
+};
+
+}  // namespace mib::eval
+
+#endif  // MIB_EVAL_MODEL_IN_BETWEENER_H_

@@ -1,0 +1,96 @@
+#include "mib/eval/model_in_betweener.h"
+
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <atomic>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+
+#include "mib/core/motion_sequence.h"
+#include "mib/offline/error.h"
+
+namespace mib::eval {
+namespace {
+
+// A clip of the model's skeleton (file units) with these frames.
+Clip make_clip(const Skeleton& skeleton, double frame_time, std::span<const Pose> frames) {
+  Clip clip;
+  clip.skeleton = skeleton;
+  clip.frame_time = frame_time;
+  clip.frames.assign(frames.begin(), frames.end());
+  return clip;
+}
+
+}  // namespace
+
+ModelInBetweener::ModelInBetweener(const std::string& path, ControllerOptions options, int threads)
+    : options_(options), threads_(std::max(1, threads)) {
+  std::string error;
+  if (!read_model(path, &model_, &error)) throw Error(error);
+  name_ = std::filesystem::path(path).stem().string();
+  display_name_ = "model " + name_;
+}
+
+void ModelInBetweener::in_between(const InBetweenBatch& batch,
+                                  std::vector<std::vector<Pose>>* out) {
+  if (const std::string problem = skeleton_mismatch(model_, *batch.skeleton, 0.05);
+      !problem.empty()) {
+    throw Error(
+        fmt::format("model {}: the evaluation's skeleton is not the model's ({})", name_, problem));
+  }
+  out->assign(batch.requests.size(), {});
+  std::vector<ReachError> reach(batch.requests.size());
+  std::atomic<size_t> next{0};
+  std::mutex error_mutex;
+  std::string first_error;
+  const double unit = model_.profile.unit_scale;
+  auto work = [&] {
+    InBetweeningController controller(model_, options_);
+    for (size_t i = next++; i < batch.requests.size(); i = next++) {
+      const InBetweenRequest& request = batch.requests[i];
+      std::string error;
+      MotionSequence context, target;
+      const Clip context_clip = make_clip(model_.skeleton, batch.frame_time, request.context);
+      const Pose target_frames[2] = {*request.target, *request.target};
+      const Clip target_clip = make_clip(model_.skeleton, batch.frame_time, target_frames);
+      bool ok = build_motion_sequence(context_clip, model_.profile, {}, &context, &error) &&
+                build_motion_sequence(target_clip, model_.profile, {}, &target, &error) &&
+                controller.start(context, context.num_frames() - 1, &error);
+      if (ok) {
+        KeyPose key = key_pose_at_frame(target, model_.bone_joints, 0);
+        std::fill(key.velocities.begin(), key.velocities.end(), Vec3::Zero());
+        ok = controller.set_target(key, request.length + 1, {}, &error);
+      }
+      if (!ok) {
+        const std::lock_guard<std::mutex> lock(error_mutex);
+        if (first_error.empty()) first_error = error;
+        continue;
+      }
+      std::vector<Pose>& poses = (*out)[i];
+      poses.reserve(static_cast<size_t>(request.length));
+      for (int f = 0; f <= request.length; ++f) {
+        controller.step();
+        if (f == request.length) break;
+        Pose pose = inverse_kinematics_local(controller.skeleton(), controller.pose());
+        for (Vec3& t : pose.translations) t /= unit;
+        poses.push_back(std::move(pose));
+      }
+      reach[i] = controller.last_reach_error();
+    }
+  };
+  std::vector<std::thread> pool;
+  const int n = std::min<int>(threads_, static_cast<int>(batch.requests.size()));
+  for (int t = 1; t < n; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  if (!first_error.empty()) throw Error(fmt::format("model {}: {}", name_, first_error));
+  mean_reach_ = {};
+  for (const ReachError& r : reach) {
+    mean_reach_.position_m += r.position_m / static_cast<double>(reach.size());
+    mean_reach_.rotation_rad += r.rotation_rad / static_cast<double>(reach.size());
+  }
+}
+
+}  // namespace mib::eval
