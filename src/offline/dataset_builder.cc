@@ -168,6 +168,10 @@ std::string rest_skeleton_bvh(const Clip& clip) {
 
 DatasetBuildResult build_dataset(const DatasetBuildOptions& options, const std::string& out_path,
                                  const std::function<void(const DatasetBuildProgress&)>& progress) {
+  if (!(options.target_velocity_dropout >= 0.0 && options.target_velocity_dropout <= 1.0)) {
+    throw Error("the target velocity dropout must lie in [0, 1], got " +
+                std::to_string(options.target_velocity_dropout));
+  }
   if (!(options.offset_min > 0.0) || !(options.offset_max >= options.offset_min) ||
       !std::isfinite(options.offset_max)) {
     throw Error("the target offset range must satisfy 0 < min <= max, got " +
@@ -207,6 +211,7 @@ DatasetBuildResult build_dataset(const DatasetBuildOptions& options, const std::
   header.build.phases = use_phases ? options.phases_dir : "none";
   header.build.mirror = options.mirror;
   header.build.styles = options.styles;
+  header.build.target_velocity_dropout = options.target_velocity_dropout;
 
   DatasetBuildResult result;
   std::optional<DatasetShape> shape;
@@ -284,6 +289,10 @@ DatasetBuildResult build_dataset(const DatasetBuildOptions& options, const std::
       }
       TargetOffsetSampler offsets(options.seed, clip_path, mirrored, options.offset_min,
                                   options.offset_max);
+      // Its own stream, so that the offsets do not depend on the dropout.
+      std::mt19937_64 dropout_rng(sequence_seed(options.seed ^ 0x9e3779b97f4a7c15ULL, clip_path,
+                                                mirrored));
+      const FeatureBlock& target_block = shape->layout.block(InputBlock::kTarget);
       const int n = sequence.num_frames();
       const PhaseSeries* series = phases ? &phases->series : nullptr;
       for (int f = 0; f + 1 < n; ++f) {
@@ -291,6 +300,12 @@ DatasetBuildResult build_dataset(const DatasetBuildOptions& options, const std::
         if (!encoder->encode(sequence, series, style, f, offset, x, y)) {
           throw Error(clip_path + ": internal error: frame " + std::to_string(f) +
                       " does not fit the dataset's layout");
+        }
+        if (options.target_velocity_dropout > 0.0 &&
+            unit_draw(dropout_rng) < options.target_velocity_dropout) {
+          for (int j = 0; j < target_block.items; ++j) {
+            x.segment(target_block.offset + j * kBoneValues + 9, 3).setZero();
+          }
         }
         if (!x.allFinite() || !y.allFinite()) {
           throw Error(clip_path + (mirrored ? " (mirrored)" : "") + ": frame " + std::to_string(f) +

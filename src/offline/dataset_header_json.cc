@@ -96,7 +96,8 @@ std::string format_dataset_header(const DatasetHeader& h) {
                   {"seed", h.build.seed},
                   {"phases", h.build.phases},
                   {"mirror", h.build.mirror},
-                  {"styles", h.build.styles}};
+                  {"styles", h.build.styles},
+                  {"target_velocity_dropout", h.build.target_velocity_dropout}};
   j["sources"] = h.sources;
   ordered_json sequences = ordered_json::array();
   for (const DatasetSequence& s : h.sequences) {
@@ -170,6 +171,9 @@ DatasetHeader parse_dataset_header(const std::string& text, const std::string& s
   h.build.phases = r.get<std::string>(o, "phases");
   h.build.mirror = r.get<bool>(o, "mirror");
   h.build.styles = r.get<bool>(o, "styles");
+  if (o.contains("target_velocity_dropout")) {
+    h.build.target_velocity_dropout = r.get<double>(o, "target_velocity_dropout");
+  }
   h.sources = r.get<std::vector<std::string>>(j, "sources");
   const ordered_json& sequences = r.at(j, "sequences");
   if (!sequences.is_array()) r.fail("\"sequences\" is not a list");

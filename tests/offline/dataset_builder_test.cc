@@ -387,6 +387,42 @@ TEST(DatasetBuilder, StyleVocabularyComesFromEveryDatasetOfTheDataNotOnlyTheSpli
             (std::vector<std::string>{"set-b_happy", "set-b_sad"}));
 }
 
+TEST(DatasetBuilder, TargetVelocityDropoutZeroesOnlyTargetVelocities) {
+  test::ScratchDir dir;
+  SyntheticData data(dir);
+  build_dataset(data.options, dir.file("plain.mibdata"));
+  data.options.target_velocity_dropout = 0.5;
+  build_dataset(data.options, dir.file("dropout.mibdata"));
+  const DatasetReader plain(dir.file("plain.mibdata"));
+  const DatasetReader dropout(dir.file("dropout.mibdata"));
+  EXPECT_EQ(dropout.header().build.target_velocity_dropout, 0.5);
+  const FeatureBlock& target = plain.layout().block(InputBlock::kTarget);
+  long long zeroed = 0;
+  for (long long i = 0; i < plain.samples(); ++i) {
+    const float* a = plain.input_row(i);
+    const float* b = dropout.input_row(i);
+    bool dropped = false;
+    for (int d = 0; d < plain.input_size(); ++d) {
+      const bool velocity = d >= target.offset && d < target.end() &&
+                            (d - target.offset) % kBoneValues >= 9;
+      if (velocity && b[d] != a[d]) {
+        EXPECT_EQ(b[d], 0.0f);
+        dropped = true;
+      } else if (!velocity) {
+        ASSERT_EQ(b[d], a[d]) << i << " " << plain.header().input_labels[static_cast<size_t>(d)];
+      }
+    }
+    zeroed += dropped ? 1 : 0;
+    ASSERT_EQ(std::memcmp(plain.output_row(i), dropout.output_row(i),
+                          sizeof(float) * static_cast<size_t>(plain.output_size())),
+              0);
+  }
+  EXPECT_GT(zeroed, plain.samples() / 3);
+  EXPECT_LT(zeroed, 2 * plain.samples() / 3);
+  data.options.target_velocity_dropout = 1.5;
+  EXPECT_THROW(build_dataset(data.options, dir.file("bad.mibdata")), Error);
+}
+
 TEST(DatasetBuilder, BadOffsetRangeAndNoClipsAreErrors) {
   DatasetBuildOptions options;
   options.clips = {"x.bvh"};

@@ -2,7 +2,8 @@
 //
 //   mib prepare --profile P.json --data DIR... --split train|test|all --phases DIR|none
 //               --out D.mibdata [--offset-min 1] [--offset-max 60] [--seed S] [--no-mirror]
-//               [--styles] [--skip-missing-phases] [--no-goal-outputs] [-q]
+//               [--styles] [--skip-missing-phases] [--no-goal-outputs]
+//               [--target-velocity-dropout P] [-q]
 //
 // Reads one clip at a time (memory stays bounded), shows progress on stderr and prints a summary
 // on stdout. The same arguments give a byte-identical file. docs/dataset_format.md describes the
@@ -37,6 +38,7 @@ struct PrepareOptions {
   double offset_min = 1.0;
   double offset_max = 60.0;
   uint64_t seed = 1;
+  double target_velocity_dropout = 0.0;
   bool no_mirror = false;
   bool styles = false;
   bool skip_missing_phases = false;
@@ -137,6 +139,7 @@ void run_prepare(const PrepareOptions& o) {
   options.offset_min = o.offset_min;
   options.offset_max = o.offset_max;
   options.seed = o.seed;
+  options.target_velocity_dropout = o.target_velocity_dropout;
   const std::filesystem::path out_dir = std::filesystem::path(o.out).parent_path();
   if (!out_dir.empty()) {
     std::error_code ec;
@@ -196,6 +199,10 @@ void register_prepare_command(CLI::App& app) {
   command->add_option("--offset-max", options->offset_max, "Longest target offset, frames")
       ->capture_default_str();
   command->add_option("--seed", options->seed, "Seed of the target offsets")->capture_default_str();
+  command->add_option("--target-velocity-dropout", options->target_velocity_dropout,
+                      "Share of samples (0..1) whose target velocities are zeroed, so a model "
+                      "also reaches keyframes of unknown velocity")
+      ->capture_default_str();
   command->add_flag("--no-mirror", options->no_mirror, "Leave out the mirrored clips");
   command->add_flag("--styles", options->styles,
                     "One-hot style labels from the clips' label files (Bandai Namco)");

@@ -41,6 +41,10 @@ struct DatasetBuildOptions {
   bool goal_outputs = true;
   double offset_min = 1.0;  // frames
   double offset_max = 60.0;
+  // The share of samples whose target pose velocities are given as zero, so that a model also
+  // learns to reach keyframes whose velocities are unknown (a user's pose, the LaFAN1
+  // benchmark's target frame). Drawn per sample from the seed, independently of the offsets.
+  double target_velocity_dropout = 0.0;
   uint64_t seed = 1;
 };
 

@@ -23,8 +23,8 @@
 #include <string>
 #include <vector>
 
+#include "mib/core/crc32.h"
 #include "mib/core/feature_layout.h"
-#include "mib/offline/crc32.h"
 
 namespace mib {
 
@@ -53,6 +53,7 @@ struct DatasetBuildRecord {
   std::string phases;  // the phase folder, or "none"
   bool mirror = true;
   bool styles = false;
+  double target_velocity_dropout = 0.0;
 };
 
 struct DatasetHeader {
