@@ -16,7 +16,11 @@ packages=(
   libeigen3-dev libcli11-dev nlohmann-json3-dev libfmt-dev
   libtinygltf-dev libassimp-dev
   libtorch-dev libopenblas0-openmp libtcmalloc-minimal4  # training (mib_train)
+  python3-torch                          # mib bench-train: the PyTorch side of the comparison
+  nodejs chromium                        # browser test of the HTML player (tests/browser)
 )
+# npm from Debian, unless node came with its own (NodeSource's nodejs bundles it and conflicts).
+if ! command -v npm >/dev/null; then packages+=(npm); fi
 
 sudo_cmd=()
 if [[ $(id -u) -ne 0 ]]; then sudo_cmd=(sudo); fi

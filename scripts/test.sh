@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The whole test suite, as CI runs it: set-up and Release build, the tests, the parse-speed
-# benchmark, then an address+undefined sanitizer build with the tests again, and the BVH fuzzer
+# The whole test suite, as CI runs it: set-up and Release build, the tests, the parse-speed and
+# network benchmarks, then an address+undefined sanitizer build with the tests again, and the BVH fuzzer
 # (libFuzzer, sanitized) for a bounded time.
 #
 # Usage: scripts/test.sh
@@ -18,6 +18,7 @@ ctest --test-dir "$root/build" --output-on-failure -j "$jobs"
 
 echo "== benchmarks (Release)"
 "$root/build/bench/bvh_parse_benchmark" --benchmark_min_time=0.5
+"$root/build/bench/moe_network_benchmark" --benchmark_min_time=0.05
 
 echo "== tests (address + undefined sanitizers)"
 # LibTorch itself is not built with sanitizers (and its headers trip GCC's maybe-uninitialized

@@ -5,10 +5,11 @@ target_include_directories(mib_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(mib_core PUBLIC Eigen3::Eigen PRIVATE mib_compile_options)
 
 # mib_runtime: the embeddable in-betweening runtime (model file, network, controller, C API).
-# Depends on mib_core and Eigen only.
+# Depends on mib_core and Eigen only (and the thread library, for the crowd's threads).
 file(GLOB MIB_RUNTIME_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/runtime/*.cc)
 add_library(mib_runtime STATIC ${MIB_RUNTIME_SOURCES})
-target_link_libraries(mib_runtime PUBLIC mib_core PRIVATE mib_compile_options)
+find_package(Threads REQUIRED)
+target_link_libraries(mib_runtime PUBLIC mib_core Threads::Threads PRIVATE mib_compile_options)
 
 # mib_offline: file formats (BVH, GLB, assimp import) and JSON profiles.
 file(GLOB MIB_OFFLINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/offline/*.cc)
@@ -16,16 +17,27 @@ add_library(mib_offline STATIC ${MIB_OFFLINE_SOURCES})
 target_link_libraries(mib_offline
   PUBLIC mib_core
   PRIVATE mib_compile_options nlohmann_json::nlohmann_json fmt::fmt TinyGLTF::TinyGLTF assimp::assimp)
+# The HTML player's page, style and script and the three.js bundle, compiled in so that mib writes
+# self-contained pages (src/offline/embedded_files.h).
+include(${PROJECT_SOURCE_DIR}/cmake/embed_file.cmake)
+mib_embed_file(TARGET mib_offline INPUT ${PROJECT_SOURCE_DIR}/web/player/player.html
+               FUNCTION player_html)
+mib_embed_file(TARGET mib_offline INPUT ${PROJECT_SOURCE_DIR}/web/player/player.css
+               FUNCTION player_css)
+mib_embed_file(TARGET mib_offline INPUT ${PROJECT_SOURCE_DIR}/web/player/player.js
+               FUNCTION player_js)
+mib_embed_file(TARGET mib_offline INPUT ${PROJECT_SOURCE_DIR}/third_party/three/three.player.min.js
+               FUNCTION three_js)
 
 # mib_eval: the evaluation harness (benchmark windows, metrics, baselines, protocols, reports).
-find_package(Threads REQUIRED)
 file(GLOB MIB_EVAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/eval/*.cc)
 add_library(mib_eval STATIC ${MIB_EVAL_SOURCES})
 target_link_libraries(mib_eval
   PUBLIC mib_offline mib_runtime
   PRIVATE mib_compile_options nlohmann_json::nlohmann_json fmt::fmt Threads::Threads)
 
-# mib_train: LibTorch training of the Periodic Autoencoder (learned phases). Its public headers are
+# mib_train: LibTorch training of the Periodic Autoencoder (learned phases) and of the in-betweening
+# network (mixture of experts, `mib train`). Its public headers are
 # free of torch; only a few sources include it (each costs ~26 s and 1.2 GB to compile), through a
 # precompiled header so that the cost is paid once per build.
 if(MIB_BUILD_TRAINING)

@@ -63,3 +63,9 @@ if(MIB_BUILD_TRAINING)
     endif()
   endforeach()
 endif()
+
+# The HTML player in headless Chromium (tests/browser/run.sh: node, npm and Chromium; it skips with
+# exit 77 when one is missing). It opens a page that `mib convert` writes.
+add_test(NAME browser_player COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/run.sh)
+set_tests_properties(browser_player PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 180
+                     ENVIRONMENT "MIB_BIN=$<TARGET_FILE:mib>")

@@ -24,6 +24,28 @@ inline std::string data_root() {
 
 inline std::string data_path(const std::string& relative) { return data_root() + "/" + relative; }
 
+// A fixture with a fresh, empty folder per test (`dir_`, removed afterwards), for tests of writers.
+class ScratchDirTest : public testing::Test {
+ protected:
+  void SetUp() override {
+    const testing::TestInfo* info = testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = std::filesystem::path(testing::TempDir()) /
+           (std::string("mib_") + info->test_suite_name() + "_" + info->name());
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  // How many files and folders `dir_` holds (a writer must leave no temporary file behind).
+  int entries() const {
+    int n = 0;
+    for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(dir_)) ++n;
+    return n;
+  }
+
+  std::filesystem::path dir_;
+};
+
 }  // namespace mib::test
 
 // Skips the current test, saying plainly why, when a folder or file of the data root is missing.

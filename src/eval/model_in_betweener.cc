@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "mib/core/motion_sequence.h"
+#include "mib/core/rotation.h"
 #include "mib/offline/error.h"
 
 namespace mib::eval {
@@ -70,12 +71,19 @@ void ModelInBetweener::in_between(const InBetweenBatch& batch,
       }
       std::vector<Pose>& poses = (*out)[i];
       poses.reserve(static_cast<size_t>(request.length));
+      const Pose* previous = &request.context.back();
       for (int f = 0; f <= request.length; ++f) {
         controller.step();
         if (f == request.length) break;
         Pose pose = inverse_kinematics_local(controller.skeleton(), controller.pose());
-        for (Vec3& t : pose.translations) t /= unit;
+        for (size_t j = 0; j < pose.rotations.size(); ++j) {
+          // L2Q compares quaternions as they are: keep each one in the hemisphere of the frame
+          // before (the context's, to begin with), as the motion itself does.
+          pose.rotations[j] = quat_align_hemisphere(pose.rotations[j], previous->rotations[j]);
+          pose.translations[j] /= unit;
+        }
         poses.push_back(std::move(pose));
+        previous = &poses.back();
       }
       reach[i] = controller.last_reach_error();
     }

@@ -103,7 +103,7 @@ KeysFile parse_keys_file(const std::string& text, const std::string& path) {
     throw json_syntax_error(text, path, e);
   }
   const Checker c(path);
-  c.object(doc, "the file", {"start", "keys", "path", "trajectory_control"});
+  c.object(doc, "the file", {"start", "keys", "path", "path_relative", "trajectory_control"});
   KeysFile file;
   file.path = path;
   const json& start = c.required(doc, "start", "the file");
@@ -174,6 +174,9 @@ KeysFile parse_keys_file(const std::string& text, const std::string& path) {
       if (p.contains("facing")) point.facing_deg = c.number(p["facing"], where + ".facing");
       file.path_points.push_back(point);
     }
+  }
+  if (doc.contains("path_relative")) {
+    file.path_relative = c.boolean(doc["path_relative"], "path_relative");
   }
   if (doc.contains("trajectory_control")) {
     const double tau = c.number(doc["trajectory_control"], "trajectory_control");

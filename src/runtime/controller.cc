@@ -57,11 +57,16 @@ KeyPose key_pose_at_frame(const MotionSequence& sequence, std::span<const int> b
 }
 
 InBetweeningController::InBetweeningController(const RuntimeModel& model, ControllerOptions options)
+    : InBetweeningController(model, options, MoeNetwork(model, options.network)) {}
+
+InBetweeningController::InBetweeningController(const RuntimeModel& model, ControllerOptions options,
+                                               const MoeNetwork& network)
     : model_(&model),
       options_(options),
       layout_(model.dims),
       skeleton_(model.skeleton),
-      network_(model, options.network) {
+      network_(network) {
+  options_.network = network.options();
   for (int j = 0; j < skeleton_.num_joints(); ++j) {
     Joint& joint = skeleton_.mutable_joint(j);
     joint.offset *= model.profile.unit_scale;
@@ -160,7 +165,7 @@ bool InBetweeningController::start(const MotionSequence& context, int frame, std
              std::to_string(context.num_frames() - 1);
     return false;
   }
-  if (std::abs(context.fps() - fps()) > 1e-6 * fps()) {
+  if (std::abs(context.fps() - fps()) > 1e-3 * fps()) {
     *error = "the context runs at " + std::to_string(context.fps()) + " fps, the model at " +
              std::to_string(fps());
     return false;
@@ -173,10 +178,12 @@ bool InBetweeningController::start(const MotionSequence& context, int frame, std
     const KeyPose aim = key_pose_at_frame(context, model_->bone_joints, frame);
     set_target_state(aim);
     const int first = std::max(0, frame - options_.phase_warmup_frames);
-    for (int g = first; g < frame; ++g) {
-      load_context(context, g);
-      run_network(static_cast<double>(frame - g) / fps());
-      update_phases(false);
+    for (int pass = 0; pass < options_.phase_warmup_passes; ++pass) {
+      for (int g = first; g < frame; ++g) {
+        load_context(context, g);
+        run_network(static_cast<double>(frame - g) / fps());
+        update_phases(false, options_.phase_warmup_pull);
+      }
     }
   }
   load_context(context, frame);
@@ -211,12 +218,33 @@ bool InBetweeningController::set_target(const KeyPose& key, int frames,
   set_target_state(key_);
   segment_start_ = frame_;
   target_frame_ = frame_ + frames;
+  // The automatic path: from where the character is and how it moves to the key's root. A key
+  // without velocities (unknown) is passed at the segment's average velocity.
+  path_t0_ = frame_ / fps();
+  path_t1_ = target_frame_ / fps();
+  path_p0_ = Vec3(root_.position.x(), 0.0, root_.position.z());
+  path_v0_ = Vec3(root_velocity_.x(), 0.0, root_velocity_.z());
+  path_p1_ = Vec3(key_.root.position.x(), 0.0, key_.root.position.z());
+  const Vec3 hips_velocity = key_.velocities.empty() ? Vec3::Zero() : key_.velocities[0];
+  const bool key_moves = std::any_of(key_.velocities.begin(), key_.velocities.end(),
+                                     [](const Vec3& v) { return v.squaredNorm() > 0.0; });
+  path_v1_ = key_moves ? Vec3(hips_velocity.x(), 0.0, hips_velocity.z())
+                       : Vec3((path_p1_ - path_p0_) / (path_t1_ - path_t0_));
+  const Vec3 f0 = root_.forward();
+  const Vec3 f1 = key_.root.forward();
+  path_yaw0_ = std::atan2(f0.x(), f0.z());
+  path_yaw1_ = std::atan2(f1.x(), f1.z());
   have_segment_style_ = !style.empty();
   if (have_segment_style_) std::copy(style.begin(), style.end(), segment_style_.begin());
   return true;
 }
 
 void InBetweeningController::run_network(double time_to_target) {
+  encode(time_to_target);
+  network_.predict(x_, y_);
+}
+
+void InBetweeningController::encode(double time_to_target) {
   current_.root = root_;
   current_.root_velocity = root_velocity_;
   std::copy(bones_.begin(), bones_.end(), current_.bones.begin());
@@ -224,10 +252,9 @@ void InBetweeningController::run_network(double time_to_target) {
   series_.key_phases(current_.phases);
   series_.keys(&trajectory_.keys, trajectory_.styles);
   encode_input(layout_, current_, trajectory_, target_, time_to_target, x_);
-  network_.predict(x_, y_);
 }
 
-void InBetweeningController::update_phases(bool shift_contacts) {
+void InBetweeningController::update_phases(bool shift_contacts, float pull) {
   const int channels = model_->dims.phase_channels;
   if (shift_contacts || channels > 0) series_.shift_phases_and_contacts();
   if (channels == 0) return;
@@ -241,20 +268,45 @@ void InBetweeningController::update_phases(bool shift_contacts) {
       const float frequency = std::abs(u.frequency);
       const float advanced = wrap_phase(p.phase + frequency * dt);
       const float predicted = wrap_phase(std::atan2(u.x, u.y) / kTwoPi);
-      // The angular midpoint of the advanced and the predicted phase.
-      p.phase = wrap_phase(advanced + 0.5f * phase_difference(advanced, predicted));
+      // Between the advanced and the predicted phase (the angular midpoint for pull 0.5).
+      p.phase = wrap_phase(advanced + pull * phase_difference(advanced, predicted));
       p.amplitude = std::abs(u.amplitude);
       p.frequency = frequency;
     }
   }
 }
 
+PathPoint InBetweeningController::auto_path_at(double time) const {
+  PathPoint p;
+  const double h = path_t1_ - path_t0_;
+  if (time >= path_t1_) {
+    p.position = path_p1_ + (time - path_t1_) * path_v1_;
+    p.velocity = path_v1_;
+    p.direction = Vec3(std::sin(path_yaw1_), 0.0, std::cos(path_yaw1_));
+    return p;
+  }
+  const double s = std::clamp((time - path_t0_) / h, 0.0, 1.0);
+  const double s2 = s * s;
+  const double s3 = s2 * s;
+  p.position = (2 * s3 - 3 * s2 + 1) * path_p0_ + (s3 - 2 * s2 + s) * h * path_v0_ +
+               (-2 * s3 + 3 * s2) * path_p1_ + (s3 - s2) * h * path_v1_;
+  p.velocity = ((6 * s2 - 6 * s) * path_p0_ + (3 * s2 - 4 * s + 1) * h * path_v0_ +
+                (-6 * s2 + 6 * s) * path_p1_ + (3 * s2 - 2 * s) * h * path_v1_) /
+               h;
+  const double turn = std::remainder(path_yaw1_ - path_yaw0_, 2.0 * kPi);
+  const double yaw = path_yaw0_ + (3 * s2 - 2 * s3) * turn;
+  p.direction = Vec3(std::sin(yaw), 0.0, std::cos(yaw));
+  return p;
+}
+
 void InBetweeningController::apply_path_and_style() {
   const double tau = options_.trajectory_control;
   const float style_tau = static_cast<float>(options_.style_control);
+  const bool steer = path_ || (options_.auto_path && has_target());
   for (int i = series_.pivot(); i < series_.samples(); ++i) {
-    if (path_) {
-      const PathPoint p = path_((frame_ + 1) / fps() + series_.sample_time(i));
+    if (steer) {
+      const double time = (frame_ + 1) / fps() + series_.sample_time(i);
+      const PathPoint p = path_ ? path_(time) : auto_path_at(time);
       RootTransform& root = series_.root(i);
       root.position = lerp(root.position, Vec3(p.position.x(), 0.0, p.position.z()), tau);
       const Vec3 dir = slerp_direction(root.forward(), p.direction.normalized(), tau);
@@ -269,16 +321,26 @@ void InBetweeningController::apply_path_and_style() {
 }
 
 void InBetweeningController::step() {
-  if (!has_target()) return;
+  if (!begin_step()) return;
+  network_.predict(x_, y_);
+  finish_step(y_);
+}
+
+bool InBetweeningController::begin_step() {
+  if (!has_target()) return false;
+  series_.shift_trajectory();
+  apply_path_and_style();
+  encode((target_frame_ - frame_) / fps());
+  return true;
+}
+
+void InBetweeningController::finish_step(const Eigen::VectorXf& output) {
+  if (&output != &y_) y_ = output;
   const double fps_value = fps();
   const double duration = target_frame_ - segment_start_;
   const double elapsed = frame_ + 1 - segment_start_;
   double w = std::clamp(elapsed / duration, 0.0, 1.0);
   w = (options_.bidirectional && model_->dims.goal_outputs) ? w * w : 0.0;
-
-  series_.shift_trajectory();
-  apply_path_and_style();
-  run_network((target_frame_ - frame_) / fps_value);
 
   // Root: ego in the current root's frame, goal in the target's.
   RootPrediction ego_root, goal_root;
@@ -341,7 +403,7 @@ void InBetweeningController::step() {
 
   // Contacts and phases.
   decode_contacts(layout_, y_, contact_values_);
-  update_phases(true);
+  update_phases(true, 0.5f);
   std::span<float> contacts = series_.contacts(series_.pivot());
   for (size_t c = 0; c < contacts.size(); ++c) contacts[c] = smooth_contact(contact_values_[c]);
   series_.interpolate_future_keys();

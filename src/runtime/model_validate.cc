@@ -29,8 +29,8 @@ std::string check_dense(const DenseLayer& layer, long long in, long long out,
 std::string check_indices(const std::vector<int>& indices, int size, const std::string& name) {
   for (size_t i = 0; i < indices.size(); ++i) {
     if (indices[i] < 0 || indices[i] >= size || (i > 0 && indices[i] <= indices[i - 1])) {
-      return name + ": index " + std::to_string(indices[i]) + " at position " +
-             std::to_string(i) + " is not increasing inside 0.." + std::to_string(size - 1);
+      return name + ": index " + std::to_string(indices[i]) + " at position " + std::to_string(i) +
+             " is not increasing inside 0.." + std::to_string(size - 1);
     }
   }
   return "";
@@ -51,7 +51,8 @@ std::string validate_model(const RuntimeModel& model) {
   }
   for (int b = 0; b < joints; ++b) {
     const int j = model.bone_joints[b];
-    if (j < 0 || j >= model.skeleton.num_joints() || model.skeleton.joint(j).name != model.bones[b]) {
+    if (j < 0 || j >= model.skeleton.num_joints() ||
+        model.skeleton.joint(j).name != model.bones[b]) {
       return "bone " + model.bones[b] + " is not joint " + std::to_string(j) + " of the skeleton";
     }
   }

@@ -1,5 +1,7 @@
 #include "mib/runtime/pose_assembly.h"
 
+#include <algorithm>
+
 namespace mib {
 
 PoseAssembler::PoseAssembler(const Skeleton& skeleton, std::vector<int> bone_joints)
@@ -10,6 +12,7 @@ PoseAssembler::PoseAssembler(const Skeleton& skeleton, std::vector<int> bone_joi
     bone_of_joint_[static_cast<size_t>(bone_joints_[b])] = static_cast<int>(b);
   }
   only_child_.assign(static_cast<size_t>(n), -1);
+  reached_.assign(static_cast<size_t>(n), 0);
   std::vector<int> child_count(static_cast<size_t>(n), 0);
   for (int j = 1; j < n; ++j) {
     const int parent = skeleton.joint(j).parent;
@@ -59,8 +62,8 @@ void PoseAssembler::update_descendants(int joint, GlobalPose* pose) const {
   const Skeleton& skeleton = *skeleton_;
   // Parents come before children, so one pass in index order after `joint` suffices; a joint is a
   // descendant when its parent was reached.
-  thread_local std::vector<char> reached;
-  reached.assign(static_cast<size_t>(skeleton.num_joints()), 0);
+  std::vector<char>& reached = reached_;
+  std::fill(reached.begin(), reached.end(), 0);
   reached[static_cast<size_t>(joint)] = 1;
   for (int j = joint + 1; j < skeleton.num_joints(); ++j) {
     const int parent = skeleton.joint(j).parent;

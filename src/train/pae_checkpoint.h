@@ -13,9 +13,9 @@
 #include <string>
 #include <vector>
 
+#include "adamw_restarts.h"
 #include "mib/train/pae_options.h"
 #include "pae_network.h"
-#include "pae_optimizer.h"
 
 namespace mib::train {
 

@@ -6,36 +6,14 @@
 
 #include <chrono>
 #include <cmath>
-#include <numeric>
-#include <random>
 
+#include "adamw_restarts.h"
+#include "epoch_order.h"
 #include "mib/offline/error.h"
 #include "pae_checkpoint.h"
 #include "pae_model_impl.h"
-#include "pae_optimizer.h"
 
 namespace mib::train {
-namespace {
-
-// The windows epoch `epoch` visits, in order: the first `count` of a permutation of all windows
-// drawn from a generator that depends only on (seed, epoch), so a resumed run draws the same ones.
-// A partial Fisher-Yates shuffle with a plain modulo keeps the draw the same on every standard
-// library (std::shuffle and the distributions are implementation-defined); its bias is below 1e-12
-// for any realistic data size.
-std::vector<long long> epoch_windows(long long total, long long count, std::uint64_t seed,
-                                     int epoch) {
-  std::mt19937_64 rng(seed ^ (0x9E3779B97F4A7C15ULL * static_cast<std::uint64_t>(epoch + 1)));
-  std::vector<long long> order(total);
-  std::iota(order.begin(), order.end(), 0LL);
-  for (long long i = 0; i < count; ++i) {
-    const long long j = i + static_cast<long long>(rng() % static_cast<std::uint64_t>(total - i));
-    std::swap(order[i], order[j]);
-  }
-  order.resize(count);
-  return order;
-}
-
-}  // namespace
 
 void set_torch_threads(int threads) { at::set_num_threads(std::max(1, threads)); }
 
@@ -116,8 +94,7 @@ PaeEpochReport PaeTrainer::train_epoch(
     throw Error(fmt::format("too little data to train: {} windows (at least 2 needed)", count));
   }
   const auto started = std::chrono::steady_clock::now();
-  const std::vector<long long> order =
-      epoch_windows(data.num_windows(), count, options.seed, epoch);
+  const std::vector<long long> order = epoch_order(data.num_windows(), count, options.seed, epoch);
 
   PaeNetwork& network = model.network;
   network->train();

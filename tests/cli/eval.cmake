@@ -32,8 +32,8 @@ mib_add_cli_test(eval_unknown_baseline EXIT 1 OUTPUT "--baseline: spline not in 
   ARGS eval --train ${walker} --test ${walker} --baseline spline)
 mib_add_cli_test(eval_unknown_protocol EXIT 1 OUTPUT "--protocol: short not in \\{lafan1,long\\}"
   ARGS eval --protocol short --train ${walker} --test ${walker} --baseline interp)
-mib_add_cli_test(eval_model_needs_runtime EXIT 1
-  OUTPUT "mib: error: --model m\\.mib: model evaluation needs the runtime \\(not built yet\\)"
+mib_add_cli_test(eval_model_missing EXIT 1
+  OUTPUT "mib: error: --model m\\.mib: no such file"
   ARGS eval --train ${walker} --test ${walker} --model m.mib)
 mib_add_cli_test(eval_missing_file EXIT 1
   OUTPUT "mib: error: .*missing\\.bvh: no such file or folder"

@@ -207,25 +207,7 @@ TEST(BvhWriter, RejectsClipsItCannotWrite) {
   EXPECT_EQ(parse_bvh(format_bvh(clip), "written").skeleton.joint(1).name, "Left Hand");
 }
 
-class BvhWriterFile : public testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = std::filesystem::path(testing::TempDir()) /
-           ("mib_bvh_writer_" +
-            std::string(testing::UnitTest::GetInstance()->current_test_info()->name()));
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-
-  int entries() const {
-    int n = 0;
-    for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(dir_)) ++n;
-    return n;
-  }
-
-  std::filesystem::path dir_;
-};
+class BvhWriterFile : public test::ScratchDirTest {};
 
 TEST_F(BvhWriterFile, WritesAndOverwrites) {
   const std::string path = (dir_ / "out.bvh").string();

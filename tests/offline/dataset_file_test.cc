@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <random>
 
-#include "mib/offline/crc32.h"
+#include "mib/core/crc32.h"
 #include "mib/offline/error.h"
 #include "offline/dataset_test_support.h"
 

@@ -1,5 +1,5 @@
-// `mib convert`: BVH, FBX, glTF or GLB in; BVH or GLB out; optionally resampled, rescaled and
-// mirrored on the way.
+// `mib convert`: BVH, FBX, glTF or GLB in; BVH, GLB or an HTML player page out; optionally
+// resampled, rescaled and mirrored on the way.
 //
 // Order of operations: read (scene files are sampled directly at --fps, BVH files are resampled
 // after reading), then --scale, then --mirror, then write.
@@ -10,8 +10,9 @@
 // a change of units, not of size: a clip scaled by S is in units 1/S times as large, so the GLB
 // unit scale becomes unit_scale / S and the GLB comes out the same size in metres with or without
 // --scale (only BVH output shows the difference). To fix a wrong unit guess for GLB output, give a
-// profile whose unit_scale is right. Scene files keep their own units (glTF metres, FBX usually
-// centimetres), so converting GLB -> BVH gives a BVH in metres unless --scale says otherwise.
+// profile whose unit_scale is right. HTML output (a page that plays the clip) is in metres the same
+// way. Scene files keep their own units (glTF metres, FBX usually centimetres), so converting
+// GLB -> BVH gives a BVH in metres unless --scale says otherwise.
 #include <fmt/core.h>
 
 #include <CLI/CLI.hpp>
@@ -27,11 +28,13 @@
 #include "commands.h"
 #include "mib/core/clip.h"
 #include "mib/core/clip_ops.h"
+#include "mib/core/kinematics.h"
 #include "mib/core/mirror.h"
 #include "mib/core/profile.h"
 #include "mib/offline/bvh.h"
 #include "mib/offline/error.h"
 #include "mib/offline/glb.h"
+#include "mib/offline/html_player.h"
 #include "mib/offline/profile_io.h"
 #include "mib/offline/scene_import.h"
 
@@ -125,6 +128,20 @@ SkeletonProfile load_profile(const ConvertOptions& options, const Clip& clip, bo
   return profile;
 }
 
+// HTML output: the clip in metres (`unit_scale`: its units -> metres) as a player page.
+void write_html(const Clip& clip, double unit_scale, const ConvertOptions& options) {
+  Clip metres = clip;
+  scale_clip(&metres, unit_scale);
+  HtmlAnimation animation;
+  animation.title = std::filesystem::path(options.input).filename().string();
+  animation.skeleton = metres.skeleton;
+  animation.fps = metres.fps();
+  for (const Pose& pose : metres.frames) {
+    animation.frames.push_back(forward_kinematics(metres.skeleton, pose));
+  }
+  write_html_player(animation, options.output);
+}
+
 void run_convert(const ConvertOptions& options) {
   if (options.fps_given) check_positive(options.fps, "--fps");
   if (options.scale_given) check_positive(options.scale, "--scale");
@@ -134,8 +151,8 @@ void run_convert(const ConvertOptions& options) {
     throw Error(fmt::format("{}: unknown input extension '{}' (expected .bvh, .fbx, .gltf or .glb)",
                             options.input, in_extension));
   }
-  if (out_extension != ".bvh" && out_extension != ".glb") {
-    throw Error(fmt::format("{}: unknown output extension '{}' (expected .bvh or .glb)",
+  if (out_extension != ".bvh" && out_extension != ".glb" && out_extension != ".html") {
+    throw Error(fmt::format("{}: unknown output extension '{}' (expected .bvh, .glb or .html)",
                             options.output, out_extension));
   }
   std::error_code error;
@@ -159,7 +176,7 @@ void run_convert(const ConvertOptions& options) {
     clip = import_scene(options.input, import_options);
   }
 
-  const SkeletonProfile profile = load_profile(options, clip, out_extension == ".glb");
+  const SkeletonProfile profile = load_profile(options, clip, out_extension != ".bvh");
   const double input_unit_scale = profile.unit_scale;
 
   if (options.scale_given && options.scale != 1.0) scale_clip(&clip, options.scale);
@@ -186,6 +203,8 @@ void run_convert(const ConvertOptions& options) {
 
   if (out_extension == ".bvh") {
     write_bvh(clip, options.output);
+  } else if (out_extension == ".html") {
+    write_html(clip, input_unit_scale / options.scale, options);
   } else {
     GlbWriteOptions glb_options;
     glb_options.unit_scale = input_unit_scale / options.scale;
@@ -204,7 +223,10 @@ void register_convert_command(CLI::App& app) {
       "Convert motion between BVH, FBX, glTF and GLB; optionally resample, rescale or "
       "mirror it");
   command->add_option("input", options->input, "Input file: .bvh, .fbx, .gltf or .glb")->required();
-  command->add_option("-o,--output", options->output, "Output file: .bvh or .glb")->required();
+  command
+      ->add_option("-o,--output", options->output,
+                   "Output file: .bvh, .glb or .html (a page that plays the clip)")
+      ->required();
   CLI::Option* fps = command->add_option(
       "--fps", options->fps, "Frame rate of the output (BVH input is resampled: lerp + slerp)");
   CLI::Option* scale = command->add_option(
@@ -215,10 +237,11 @@ void register_convert_command(CLI::App& app) {
   command->add_option("--profile", options->profile,
                       "Skeleton profile JSON: unit_scale, mirror_pairs and mirror_axis are used");
   command->footer(
-      "GLB output is in metres; the input's unit comes from the profile, else from its body "
-      "height.\n"
+      "GLB and HTML output are in metres; the input's unit comes from the profile, else from its "
+      "body height.\n"
       "Examples:\n"
       "  mib convert walk.bvh -o walk.glb\n"
+      "  mib convert walk.bvh -o walk.html                  # open in a browser, works offline\n"
       "  mib convert walk.bvh -o walk60.bvh --fps 60\n"
       "  mib convert walk.bvh -o walk_m.bvh --scale 0.01     # centimetres -> metres\n"
       "  mib convert walk.bvh -o walk_mirrored.bvh --mirror --profile lafan1.json\n"

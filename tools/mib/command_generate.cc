@@ -1,7 +1,7 @@
 // `mib generate`: in-between keyframes with a trained model and write the motion as BVH (and GLB).
 //
 //   mib generate --model M --from A.bvh:120 --to B.bvh:300 --frames 60 -o out.bvh
-//   mib generate --model M --keys keys.json -o out.bvh [--glb out.glb]
+//   mib generate --model M --keys keys.json -o out.bvh [--glb out.glb] [--html out.html]
 //
 // The output uses the model's skeleton and the clips' length unit, at the model's frame rate:
 // `--context` frames of the start clip before the start frame, then the generated frames up to
@@ -25,6 +25,7 @@
 #include "mib/offline/bvh.h"
 #include "mib/offline/error.h"
 #include "mib/offline/glb.h"
+#include "mib/offline/html_player.h"
 #include "mib/offline/keys_file.h"
 #include "mib/runtime/controller.h"
 #include "mib/runtime/model.h"
@@ -41,6 +42,7 @@ struct GenerateOptions {
   std::string keys;
   std::string output;
   std::string glb;
+  std::string html;
   int context = 10;
   bool no_foot_ik = false;
   bool no_bidirectional = false;
@@ -169,6 +171,26 @@ std::vector<float> resolve_style(const RuntimeModel& model,
   return weights;
 }
 
+// --html: the output as a player page, in metres. `context_poses` are local poses of `metres`;
+// `key_frames` count from the page's first frame.
+void write_generate_html(const GenerateOptions& o, const Skeleton& metres,
+                         const std::vector<Pose>& context_poses, const GeneratedSequence& generated,
+                         const std::vector<int>& key_frames, const std::vector<std::string>& labels,
+                         double fps) {
+  HtmlAnimation animation;
+  animation.title = std::filesystem::path(o.output).filename().string() + " (mib generate)";
+  animation.skeleton = metres;
+  animation.fps = fps;
+  for (const Pose& pose : context_poses) {
+    animation.frames.push_back(forward_kinematics(metres, pose));
+  }
+  animation.frames.insert(animation.frames.end(), generated.frames.begin(), generated.frames.end());
+  animation.key_frames = key_frames;
+  animation.key_labels = labels;
+  animation.context_frames = static_cast<int>(context_poses.size());
+  write_html_player(animation, o.html);
+}
+
 Pose file_pose(const Skeleton& metres, const GlobalPose& global, double unit_scale) {
   Pose pose = inverse_kinematics_local(metres, global);
   for (Vec3& t : pose.translations) t /= unit_scale;
@@ -186,6 +208,9 @@ void run_generate(const GenerateOptions& o) {
   if (o.context < 0) throw Error("--context must be >= 0");
   const std::string out_ext = std::filesystem::path(o.output).extension().string();
   if (out_ext != ".bvh") throw Error(fmt::format("{}: the output must be a .bvh file", o.output));
+  if (!o.html.empty() && std::filesystem::path(o.html).extension() != ".html") {
+    throw Error(fmt::format("{}: --html must name a .html file", o.html));
+  }
 
   RuntimeModel model;
   std::string error;
@@ -240,6 +265,12 @@ void run_generate(const GenerateOptions& o) {
       point.time = p.time_s;
       point.position = Vec3(p.x, 0.0, p.z);
       if (p.facing_deg) point.facing = degrees_to_radians(*p.facing_deg);
+      if (plan.path_relative) {
+        point.position = start_root.point_to_world(point.position);
+        point.position.y() = 0.0;
+        const Vec3 forward = start_root.forward();
+        if (point.facing) *point.facing += std::atan2(forward.x(), forward.z());
+      }
       points.push_back(point);
     }
     auto path = std::make_shared<CatmullRomPath>(std::move(points));
@@ -286,6 +317,23 @@ void run_generate(const GenerateOptions& o) {
     }
   }
   if (!o.glb.empty()) std::printf("wrote %s\n", o.glb.c_str());
+
+  if (!o.html.empty()) {
+    std::vector<int> key_frames;
+    std::vector<std::string> labels;
+    for (size_t k = 0; k < keys.size(); ++k) {
+      const ClipFrameRef& ref = plan.keys[k].pose;
+      key_frames.push_back(keys[k].frame + (start_frame - first_context));
+      labels.push_back(fmt::format("key {}: {}:{}{}", k + 1,
+                                   std::filesystem::path(ref.clip).filename().string(), ref.frame,
+                                   ref.mirror ? ":mirror" : ""));
+    }
+    const std::vector<Pose> context_poses(context.clip.frames.begin() + first_context,
+                                          context.clip.frames.begin() + start_frame);
+    write_generate_html(o, controller.skeleton(), context_poses, generated, key_frames, labels,
+                        fps);
+    std::printf("wrote %s\n", o.html.c_str());
+  }
 }
 
 }  // namespace
@@ -304,6 +352,8 @@ void register_generate_command(CLI::App& app) {
                       "docs/keys_format.md");
   command->add_option("-o,--output", options->output, "Output BVH file")->required();
   command->add_option("--glb", options->glb, "Also write a GLB file (skeleton + animation)");
+  command->add_option("--html", options->html,
+                      "Also write an HTML page that plays the motion (opens offline in a browser)");
   command
       ->add_option("--context", options->context,
                    "Frames of the start clip to put before the start frame")

@@ -199,9 +199,10 @@ void register_prepare_command(CLI::App& app) {
   command->add_option("--offset-max", options->offset_max, "Longest target offset, frames")
       ->capture_default_str();
   command->add_option("--seed", options->seed, "Seed of the target offsets")->capture_default_str();
-  command->add_option("--target-velocity-dropout", options->target_velocity_dropout,
-                      "Share of samples (0..1) whose target velocities are zeroed, so a model "
-                      "also reaches keyframes of unknown velocity")
+  command
+      ->add_option("--target-velocity-dropout", options->target_velocity_dropout,
+                   "Share of samples (0..1) whose target velocities are zeroed, so a model "
+                   "also reaches keyframes of unknown velocity")
       ->capture_default_str();
   command->add_flag("--no-mirror", options->no_mirror, "Leave out the mirrored clips");
   command->add_flag("--styles", options->styles,

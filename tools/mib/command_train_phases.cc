@@ -14,9 +14,7 @@
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
-#include <ctime>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -31,6 +29,7 @@
 #include "mib/train/pae_options.h"
 #include "mib/train/pae_trainer.h"
 #include "phase_inputs.h"
+#include "training_run.h"
 
 namespace mib::cli {
 namespace {
@@ -48,25 +47,6 @@ struct TrainPhasesOptions {
   // The options given on the command line, to compare with a checkpoint's on --resume.
   std::vector<const CLI::Option*> model_options;
   const CLI::Option* epochs_option = nullptr;
-};
-
-// Appends lines to `<out>.log`, each also kept short enough to read in a terminal.
-class RunLog {
- public:
-  explicit RunLog(const std::string& path) : path_(path), stream_(path, std::ios::app) {
-    if (!stream_) throw Error(path + ": cannot open the log for writing");
-  }
-  void line(const std::string& text) {
-    const std::time_t now = std::time(nullptr);
-    char stamp[32];
-    std::strftime(stamp, sizeof stamp, "%Y-%m-%d %H:%M:%S", std::localtime(&now));
-    stream_ << stamp << "  " << text << '\n';
-    stream_.flush();
-  }
-
- private:
-  std::string path_;
-  std::ofstream stream_;
 };
 
 // With --resume the checkpoint's options rule; an option given again must agree with them, so a
@@ -96,13 +76,8 @@ void check_resumed_options(const TrainPhasesOptions& options, const train::PaeOp
 void run_train_phases(const TrainPhasesOptions& options) {
   namespace fs = std::filesystem;
   if (options.threads < 1) throw Error("--threads must be at least 1");
-  if (options.resume && options.force) throw Error("--resume and --force exclude each other");
+  check_training_output(options.out, options.resume, options.force);
   const fs::path out(options.out);
-  const fs::path out_dir = out.has_parent_path() ? out.parent_path() : fs::path(".");
-  if (!fs::is_directory(out_dir)) {
-    throw Error(options.out + ": the folder " + out_dir.string() + " does not exist");
-  }
-  if (fs::is_directory(out)) throw Error(options.out + ": is a folder; give a file name");
   if (options.resume && !fs::exists(out)) {
     throw Error("--resume: " + options.out + " does not exist (train without --resume first)");
   }

@@ -10,9 +10,13 @@ namespace mib::cli {
 void register_inspect_command(CLI::App& app);
 void register_convert_command(CLI::App& app);
 void register_eval_command(CLI::App& app);
+void register_generate_command(CLI::App& app);
+void register_bench_command(CLI::App& app);
 #ifdef MIB_HAVE_TRAINING
 void register_train_phases_command(CLI::App& app);
 void register_phases_command(CLI::App& app);
+void register_train_command(CLI::App& app);
+void register_bench_train_command(CLI::App& app);
 #endif
 void register_contact_phases_command(CLI::App& app);
 void register_plot_phases_command(CLI::App& app);

@@ -16,9 +16,11 @@ int main(int argc, char** argv) {
       "  mib inspect clip.bvh\n"
       "  mib convert clip.bvh -o clip.glb\n"
       "  mib eval --train train/ --test test/ --baseline interp --report report.md\n"
+      "  mib bench --paper-size --json bench.json\n"
 #ifdef MIB_HAVE_TRAINING
       "  mib train-phases --profile profiles/lafan1.json --data lafan1/ --out pae.pt\n"
       "  mib phases --model pae.pt --data lafan1/ --out phases/\n"
+      "  mib train --dataset lafan1.mibdata --out lafan1.mib\n"
 #endif
       "  mib contact-phases --profile profiles/lafan1.json --data lafan1/ --out phases-contact/\n"
       "  mib plot-phases --phases phases-contact/walk4_subject1.phases -o walk.svg\n"
@@ -28,9 +30,13 @@ int main(int argc, char** argv) {
   mib::cli::register_inspect_command(app);
   mib::cli::register_convert_command(app);
   mib::cli::register_eval_command(app);
+  mib::cli::register_generate_command(app);
+  mib::cli::register_bench_command(app);
 #ifdef MIB_HAVE_TRAINING
   mib::cli::register_train_phases_command(app);
   mib::cli::register_phases_command(app);
+  mib::cli::register_train_command(app);
+  mib::cli::register_bench_train_command(app);
 #endif
   mib::cli::register_contact_phases_command(app);
   mib::cli::register_plot_phases_command(app);

@@ -51,6 +51,7 @@ struct KeysFile {
   ClipFrameRef start;
   std::vector<KeySpec> keys;
   std::vector<PathPointSpec> path_points;
+  bool path_relative = false;  // path positions and facings relative to the start's root
   std::optional<double> trajectory_control;  // tau in [0, 1]
 };
 

@@ -67,8 +67,16 @@ struct ControllerOptions {
   double blend_in = 0.1;             // output blends into the key over this part of a segment
   double foot_release = 0.1;         // feet unlock over this last part of a segment
   double trajectory_control = 0.75;  // tau: how strongly a path replaces the predicted keys
-  double style_control = 0.75;       // how strongly a segment's style replaces predicted styles
-  int phase_warmup_frames = 30;      // context frames that bootstrap the phases (0: none)
+  // Without a user path, steer along a default path to each keyframe: a cubic from the current
+  // root (position, velocity, facing) to the key's root, as the reference's authoring tool steers
+  // along the spline through its keyframes. The network learned its trajectory as an input it is
+  // given (the reference's training passes the true future trajectory), so without any path it
+  // would only extrapolate the context's motion.
+  bool auto_path = true;
+  double style_control = 0.75;     // how strongly a segment's style replaces predicted styles
+  int phase_warmup_frames = 30;    // context frames that bootstrap the phases (0: none)
+  int phase_warmup_passes = 1;     // times the warm-up runs through those frames
+  float phase_warmup_pull = 0.5f;  // the phase update's pull toward predictions in the warm-up
 };
 
 struct ReachError {
@@ -80,6 +88,13 @@ class InBetweeningController {
  public:
   // `model` must outlive the controller and pass validate_model().
   explicit InBetweeningController(const RuntimeModel& model, ControllerOptions options = {});
+  // With a copy of `network` (made for `model`; options.network is then ignored): controllers
+  // made from one network share its 16-bit weight copy instead of each making its own.
+  InBetweeningController(const RuntimeModel& model, ControllerOptions options,
+                         const MoeNetwork& network);
+  // The foot locker points into the controller: neither copied nor moved (hold it by pointer).
+  InBetweeningController(const InBetweeningController&) = delete;
+  InBetweeningController& operator=(const InBetweeningController&) = delete;
 
   // The model's skeleton in metres (build context sequences from this skeleton's clips).
   const Skeleton& skeleton() const { return skeleton_; }
@@ -98,10 +113,19 @@ class InBetweeningController {
   // keeps the current style). False with *error for a bad request.
   bool set_target(const KeyPose& key, int frames, std::span<const float> style, std::string* error);
   // Trajectory control along a path (empty: none). The path is sampled at the controller's clock.
+  // Replaces the automatic path to the keyframes.
   void set_path(RootPath path) { path_ = std::move(path); }
 
-  // Advances one frame toward the target. Requires a target with frames left.
+  // Advances one frame toward the target; does nothing without a target with frames left.
   void step();
+
+  // step() in two halves, for running many characters' networks together (a batch): begin_step()
+  // advances the trajectory and encodes the network input (false, doing nothing, without a
+  // target); the caller computes output = network(input()) for this model, then finish_step()
+  // applies it. step() is begin_step(), this controller's own network, finish_step().
+  bool begin_step();
+  const Eigen::VectorXf& input() const { return x_; }
+  void finish_step(const Eigen::VectorXf& output);
 
   int frame() const { return frame_; }  // frames since start()
   int frames_to_target() const { return target_frame_ - frame_; }
@@ -126,8 +150,11 @@ class InBetweeningController {
   void load_context(const MotionSequence& context, int frame);
   void set_target_state(const KeyPose& key);
   void set_bones_from_pose(const GlobalPose& pose, std::span<const Vec3> velocities);
+  void encode(double time_to_target);
   void run_network(double time_to_target);
-  void update_phases(bool shift_contacts);
+  // `pull`: how far the phase moves from the advanced one toward the predicted one (0.5: the
+  // reference's midpoint).
+  void update_phases(bool shift_contacts, float pull);
   void apply_path_and_style();
   void compose_output();
 
@@ -158,6 +185,13 @@ class InBetweeningController {
   std::vector<float> segment_style_;
   bool have_segment_style_ = false;
   RootPath path_;
+  // The automatic path of the segment: a cubic Hermite from (start, start velocity) at
+  // `path_t0_` to (end, end velocity) at `path_t1_` (seconds on the controller's clock), facing
+  // turning from `path_yaw0_` to `path_yaw1_`; beyond the end it goes on at the end velocity.
+  PathPoint auto_path_at(double time) const;
+  double path_t0_ = 0.0, path_t1_ = 1.0, path_yaw0_ = 0.0, path_yaw1_ = 0.0;
+  Vec3 path_p0_ = Vec3::Zero(), path_v0_ = Vec3::Zero(), path_p1_ = Vec3::Zero(),
+       path_v1_ = Vec3::Zero();
   ReachError reach_error_;
 
   // Scratch buffers (sized once).

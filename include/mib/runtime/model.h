@@ -17,8 +17,10 @@
 #define MIB_RUNTIME_MODEL_H_
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "mib/core/feature_layout.h"
@@ -29,8 +31,14 @@ namespace mib {
 
 inline constexpr uint32_t kModelFormatVersion = 1;
 
-// How the weights are stored in the file (the runtime computes in float32 either way).
+// How the weight matrices are stored in the file: float32, IEEE fp16 or bfloat16 (float16.h).
+// Biases and normalisation statistics are always float32. Reading widens 16-bit weights to
+// float32; MoeNetwork can compute from 16-bit copies (MoeOptions::weights).
 enum class WeightPrecision { kFloat32, kFloat16, kBFloat16 };
+
+// "float32", "float16", "bfloat16"; and back (false for any other name).
+const char* precision_name(WeightPrecision precision);
+bool precision_from_name(std::string_view name, WeightPrecision* precision);
 
 // A dense layer: out = weight * in + bias, weight is out x in (row-major in the file).
 struct DenseLayer {
@@ -48,9 +56,9 @@ struct MoeWeights {
   // main network (everything else), each in increasing order.
   std::vector<int> gating_inputs;
   std::vector<int> main_inputs;
-  std::vector<DenseLayer> gating;  // 3 layers (hidden, hidden, experts); empty with 1 expert
-  std::vector<ExpertLayer> main;   // 3 layers (hidden, hidden, output)
-  Eigen::VectorXf input_mean, input_std;    // input size
+  std::vector<DenseLayer> gating;         // 3 layers (hidden, hidden, experts); empty with 1 expert
+  std::vector<ExpertLayer> main;          // 3 layers (hidden, hidden, output)
+  Eigen::VectorXf input_mean, input_std;  // input size
   Eigen::VectorXf output_mean, output_std;  // output size
 
   int experts() const { return main.empty() ? 0 : static_cast<int>(main[0].experts.size()); }
@@ -84,15 +92,31 @@ std::string validate_model(const RuntimeModel& model);
 // inconsistent model. Weights stored in 16 bits are widened to float32.
 bool read_model(const std::string& path, RuntimeModel* model, std::string* error);
 
+// read_model() on bytes in memory; `name` stands for the path in messages.
+bool parse_model(const uint8_t* data, size_t size, const std::string& name, RuntimeModel* model,
+                 std::string* error);
+
 // Writes `model` with its weights stored in `precision` to "<path>.partial-<pid>" and renames it
 // into place, so an existing file is only replaced by a complete one. False with `*error` on
 // failure (nothing is left behind).
 bool write_model(const std::string& path, const RuntimeModel& model, WeightPrecision precision,
                  std::string* error);
 
-// Rounds every weight (not the statistics) of `model` to what `precision` stores, so that a model
-// in memory computes exactly what the same model read back from a file would.
+// Rounds every weight matrix (gating and main; biases and statistics stay float32, as in the file)
+// of `model` to what `precision` stores, so that a model in memory computes exactly what the same
+// model read back from a file would: write_model(p) then read_model() gives round_weights(p)'s
+// model bit for bit. Sets `model->precision` to `precision`.
 void round_weights(WeightPrecision precision, RuntimeModel* model);
+
+// Whether `skeleton` (e.g. the one of a clip a user wants to in-between) is the model's character:
+// the same joints in the same order, with the same names and parents, and rest offsets that differ
+// by at most `relative_tolerance` times the size of the model's skeleton (the largest distance of
+// a rest-pose joint from the joint that places it; both skeletons in the same units). Offsets that
+// only place the character are not compared: the root's, those of joints with translation channels
+// and those of the profile's root bone and its ancestors. End sites and channel layouts are not
+// compared. Empty when it matches, otherwise a message naming the first difference.
+std::string skeleton_mismatch(const RuntimeModel& model, const Skeleton& skeleton,
+                              double relative_tolerance = 1e-3);
 
 }  // namespace mib
 

@@ -31,14 +31,15 @@ class PoseAssembler {
   void assemble(std::span<const BoneState> bones, bool restore_lengths, GlobalPose* pose) const;
 
   // Recomputes world positions of `joint`'s descendants from their world rotations and rest
-  // offsets (after a joint was moved or turned).
+  // offsets (after a joint was moved or turned). Uses a scratch buffer: not for concurrent calls.
   void update_descendants(int joint, GlobalPose* pose) const;
 
  private:
   const Skeleton* skeleton_ = nullptr;
   std::vector<int> bone_joints_;
-  std::vector<int> bone_of_joint_;  // -1 for joints that are not posture bones
-  std::vector<int> only_child_;     // the single child of a joint, or -1
+  std::vector<int> bone_of_joint_;     // -1 for joints that are not posture bones
+  std::vector<int> only_child_;        // the single child of a joint, or -1
+  mutable std::vector<char> reached_;  // scratch of update_descendants (one assembler per thread)
 };
 
 }  // namespace mib

@@ -10,7 +10,7 @@
 //
 // Loss: mean squared error between the reconstruction and the input window. Optimiser: the
 // reference's AdamW with decoupled weight decay and cosine warm restarts, implemented by hand (see
-// src/train/pae_optimizer.h), stepped once per batch.
+// src/train/adamw_restarts.h), stepped once per batch.
 #ifndef MIB_TRAIN_PAE_TRAINER_H_
 #define MIB_TRAIN_PAE_TRAINER_H_
 

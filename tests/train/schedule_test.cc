@@ -1,9 +1,11 @@
 // The cosine schedule with warm restarts: values at cycle starts, middles and restarts.
-#include "mib/train/pae_schedule.h"
+#include "mib/train/schedule.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+
+#include "mib/train/pae_options.h"
 
 namespace mib::train {
 namespace {

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "pae_optimizer.h"
+#include "adamw_restarts.h"
 
 namespace mib::train {
 namespace {

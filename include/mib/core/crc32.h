@@ -1,8 +1,8 @@
 // CRC-32 (the IEEE 802.3 / zlib polynomial, reflected, initial value and final xor 0xFFFFFFFF),
 // computed incrementally so that files of any size can be checked while they are streamed.
 // crc32("123456789") == 0xCBF43926.
-#ifndef MIB_OFFLINE_CRC32_H_
-#define MIB_OFFLINE_CRC32_H_
+#ifndef MIB_CORE_CRC32_H_
+#define MIB_CORE_CRC32_H_
 
 #include <cstddef>
 #include <cstdint>
@@ -22,4 +22,4 @@ uint32_t crc32(const void* data, size_t size);
 
 }  // namespace mib
 
-#endif  // MIB_OFFLINE_CRC32_H_
+#endif  // MIB_CORE_CRC32_H_

@@ -1,4 +1,4 @@
-#include "pae_optimizer.h"
+#include "adamw_restarts.h"
 
 #include <fmt/core.h>
 #include <torch/utils.h>
@@ -16,6 +16,7 @@ AdamWRestarts::AdamWRestarts(std::vector<torch::Tensor> parameters, double beta1
   for (const torch::Tensor& p : parameters_) {
     first_moments_.push_back(torch::zeros_like(p));
     second_moments_.push_back(torch::zeros_like(p));
+    denominators_.push_back(torch::empty_like(p));
   }
 }
 
@@ -38,7 +39,9 @@ void AdamWRestarts::step(const ScheduleValues& values) {
     first_moments_[i].mul_(beta1_).add_(g, 1.0 - beta1_);
     second_moments_[i].mul_(beta2_).addcmul_(g, g, 1.0 - beta2_);
     if (values.weight_decay != 0.0) p.mul_(1.0 - values.weight_decay);
-    p.addcdiv_(first_moments_[i], second_moments_[i].sqrt().add_(epsilon_), -step_size);
+    torch::Tensor& denominator = denominators_[i];
+    torch::sqrt_out(denominator, second_moments_[i]).add_(epsilon_);
+    p.addcdiv_(first_moments_[i], denominator, -step_size);
   }
 }
 

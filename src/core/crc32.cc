@@ -1,4 +1,4 @@
-#include "mib/offline/crc32.h"
+#include "mib/core/crc32.h"
 
 #include <array>
 

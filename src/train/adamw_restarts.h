@@ -1,18 +1,19 @@
-// The reference's optimiser (reference-system.md section 5.3): AdamW whose decoupled weight decay
-// is applied first and is not scaled by the learning rate; the cosine schedule with warm restarts
-// (pae_schedule.h) sets both the learning rate and the decay before every batch.
+// The reference's optimiser (reference-system.md section 5.3), used by the PAE and the
+// in-betweening trainings: AdamW whose decoupled weight decay is applied first and is not scaled by
+// the learning rate; the cosine schedule with warm restarts (mib/train/schedule.h) sets both the
+// learning rate and the decay before every batch.
 //
 // Implemented by hand rather than with torch::optim::AdamW, whose decay is p *= 1 - lr * wd (scaled
 // by the learning rate, so the reference's decay would need wd / lr there) and whose epsilon is
 // added after the bias correction of sqrt(v); this class reproduces the reference update exactly.
-#ifndef MIB_SRC_TRAIN_PAE_OPTIMIZER_H_
-#define MIB_SRC_TRAIN_PAE_OPTIMIZER_H_
+#ifndef MIB_SRC_TRAIN_ADAMW_RESTARTS_H_
+#define MIB_SRC_TRAIN_ADAMW_RESTARTS_H_
 
 #include <torch/serialize/archive.h>
 
 #include <vector>
 
-#include "mib/train/pae_schedule.h"
+#include "mib/train/schedule.h"
 
 namespace mib::train {
 
@@ -37,10 +38,13 @@ class AdamWRestarts {
   std::vector<torch::Tensor> parameters_;
   std::vector<torch::Tensor> first_moments_;
   std::vector<torch::Tensor> second_moments_;
+  // sqrt(v) + eps, kept between steps: allocating a fresh tensor of a large layer every step costs
+  // page faults (tens of milliseconds) with glibc's allocator.
+  std::vector<torch::Tensor> denominators_;
   double beta1_, beta2_, epsilon_;
   long long steps_ = 0;
 };
 
 }  // namespace mib::train
 
-#endif  // MIB_SRC_TRAIN_PAE_OPTIMIZER_H_
+#endif  // MIB_SRC_TRAIN_ADAMW_RESTARTS_H_

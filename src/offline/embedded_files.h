@@ -1,0 +1,17 @@
+// Files embedded into mib_offline at build time (cmake/embed_file.cmake): the HTML player's page
+// template, style and script, and the three.js bundle it inlines.
+#ifndef MIB_SRC_OFFLINE_EMBEDDED_FILES_H_
+#define MIB_SRC_OFFLINE_EMBEDDED_FILES_H_
+
+#include <string_view>
+
+namespace mib::embedded {
+
+std::string_view player_html();  // web/player/player.html
+std::string_view player_css();   // web/player/player.css
+std::string_view player_js();    // web/player/player.js
+std::string_view three_js();     // third_party/three/three.player.min.js
+
+}  // namespace mib::embedded
+
+#endif  // MIB_SRC_OFFLINE_EMBEDDED_FILES_H_
