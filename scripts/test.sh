@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The whole test suite, as CI runs it: set-up and Release build, the tests, the parse-speed and
-# network benchmarks, then an address+undefined sanitizer build with the tests again, and the BVH fuzzer
-# (libFuzzer, sanitized) for a bounded time.
+# network benchmarks, then an address+undefined sanitizer build with the tests again, and the BVH and
+# model-file fuzzers (libFuzzer, sanitized) for a bounded time.
 #
 # Usage: scripts/test.sh
 # Environment: MIB_FUZZ_SECONDS (default 40), MIB_DATA (data root).
@@ -34,7 +34,9 @@ echo "== fuzzing the BVH reader (libFuzzer, address + undefined)"
 cmake -S "$root" -B "$root/build-fuzz" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_COMPILER=clang++-14 -DMIB_BUILD_FUZZERS=ON -DMIB_BUILD_TESTS=OFF \
   -DMIB_BUILD_BENCHMARKS=OFF -DMIB_BUILD_TRAINING=OFF
-cmake --build "$root/build-fuzz" --parallel "$jobs" --target bvh_reader_fuzzer
+cmake --build "$root/build-fuzz" --parallel "$jobs" --target bvh_reader_fuzzer model_reader_fuzzer
 "$root/fuzz/run_fuzzer.sh" "$root/build-fuzz/fuzz/bvh_reader_fuzzer" "${MIB_FUZZ_SECONDS:-40}"
+echo "== fuzzing the model reader (libFuzzer, address + undefined)"
+"$root/fuzz/run_fuzzer.sh" "$root/build-fuzz/fuzz/model_reader_fuzzer" "${MIB_FUZZ_SECONDS:-20}"
 
 echo "== all tests passed"
