@@ -46,7 +46,6 @@ void ModelInBetweener::in_between(const InBetweenBatch& batch,
   std::atomic<size_t> next{0};
   std::mutex error_mutex;
   std::string first_error;
-  const double unit = model_.profile.unit_scale;
   auto work = [&] {
     InBetweeningController controller(model_, options_);
     for (size_t i = next++; i < batch.requests.size(); i = next++) {
@@ -75,12 +74,11 @@ void ModelInBetweener::in_between(const InBetweenBatch& batch,
       for (int f = 0; f <= request.length; ++f) {
         controller.step();
         if (f == request.length) break;
-        Pose pose = inverse_kinematics_local(controller.skeleton(), controller.pose());
+        Pose pose = controller.clip_pose(controller.pose());
         for (size_t j = 0; j < pose.rotations.size(); ++j) {
           // L2Q compares quaternions as they are: keep each one in the hemisphere of the frame
           // before (the context's, to begin with), as the motion itself does.
           pose.rotations[j] = quat_align_hemisphere(pose.rotations[j], previous->rotations[j]);
-          pose.translations[j] /= unit;
         }
         poses.push_back(std::move(pose));
         previous = &poses.back();

@@ -204,7 +204,7 @@ int mib_get_pose(const mib_character* character, float* rotations, float* transl
   }
   if (!character->started) return fail(MIB_ERROR_STATE, "mib_get_pose: call mib_start first");
   const mib::InBetweeningController& c = *character->controller;
-  const mib::Pose pose = mib::inverse_kinematics_local(c.skeleton(), c.pose());
+  const mib::Pose pose = c.clip_pose(c.pose());
   for (size_t j = 0; j < pose.rotations.size(); ++j) {
     const mib::Quat& q = pose.rotations[j];
     rotations[4 * j] = static_cast<float>(q.w());
@@ -212,11 +212,9 @@ int mib_get_pose(const mib_character* character, float* rotations, float* transl
     rotations[4 * j + 2] = static_cast<float>(q.y());
     rotations[4 * j + 3] = static_cast<float>(q.z());
   }
-  const double unit = character->model.profile.unit_scale;
   for (size_t j = 0; j < pose.translations.size(); ++j) {
     for (int k = 0; k < 3; ++k) {
-      translations[3 * j + static_cast<size_t>(k)] =
-          static_cast<float>(pose.translations[j][k] / unit);
+      translations[3 * j + static_cast<size_t>(k)] = static_cast<float>(pose.translations[j][k]);
     }
   }
   return MIB_OK;

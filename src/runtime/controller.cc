@@ -102,6 +102,12 @@ InBetweeningController::InBetweeningController(const RuntimeModel& model, Contro
   key_.velocities.assign(static_cast<size_t>(d.joints), Vec3::Zero());
 }
 
+Pose InBetweeningController::clip_pose(const GlobalPose& pose) const {
+  Pose local = inverse_kinematics_local(skeleton_, pose);
+  for (Vec3& t : local.translations) t /= model_->profile.unit_scale;
+  return local;
+}
+
 void InBetweeningController::set_bones_from_pose(const GlobalPose& pose,
                                                  std::span<const Vec3> velocities) {
   for (size_t b = 0; b < bones_.size(); ++b) {

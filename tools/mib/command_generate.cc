@@ -191,12 +191,6 @@ void write_generate_html(const GenerateOptions& o, const Skeleton& metres,
   write_html_player(animation, o.html);
 }
 
-Pose file_pose(const Skeleton& metres, const GlobalPose& global, double unit_scale) {
-  Pose pose = inverse_kinematics_local(metres, global);
-  for (Vec3& t : pose.translations) t /= unit_scale;
-  return pose;
-}
-
 void run_generate(const GenerateOptions& o) {
   const bool simple = !o.from.empty() || !o.to.empty();
   if (simple == !o.keys.empty()) {
@@ -296,7 +290,7 @@ void run_generate(const GenerateOptions& o) {
     out.frames.push_back(std::move(pose));
   }
   for (const GlobalPose& g : generated.frames) {
-    out.frames.push_back(file_pose(controller.skeleton(), g, unit));
+    out.frames.push_back(controller.clip_pose(g));
   }
   write_bvh(out, o.output);
   if (!o.glb.empty()) {

@@ -133,6 +133,9 @@ class InBetweeningController {
 
   // The pose to show (blend-in applied) and the autoregressive state's pose.
   const GlobalPose& pose() const { return output_pose_; }
+  // A world pose of skeleton() (metres) as local joint transforms in the model's clip units
+  // (e.g. centimetres): what a BVH of the model's skeleton stores. Allocates the result.
+  Pose clip_pose(const GlobalPose& pose) const;
   const GlobalPose& state_pose() const { return state_pose_; }
   const RootTransform& root() const { return root_; }
   // Smoothed predicted contacts of the last step (one per profile sensor).
