@@ -29,6 +29,15 @@ mib_embed_file(TARGET mib_offline INPUT ${PROJECT_SOURCE_DIR}/web/player/player.
 mib_embed_file(TARGET mib_offline INPUT ${PROJECT_SOURCE_DIR}/third_party/three/three.player.min.js
                FUNCTION three_js)
 
+# mib_authoring: keyframe plans (keys files, the authoring tool's compositions) resolved against a
+# model and in-betweened; the layer above the file formats and the runtime that `mib generate`
+# and `mib serve` share.
+file(GLOB MIB_AUTHORING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/authoring/*.cc)
+add_library(mib_authoring STATIC ${MIB_AUTHORING_SOURCES})
+target_link_libraries(mib_authoring
+  PUBLIC mib_offline mib_runtime
+  PRIVATE mib_compile_options fmt::fmt)
+
 # mib_eval: the evaluation harness (benchmark windows, metrics, baselines, protocols, reports).
 file(GLOB MIB_EVAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/eval/*.cc)
 add_library(mib_eval STATIC ${MIB_EVAL_SOURCES})

@@ -34,6 +34,12 @@ foreach(source ${MIB_OFFLINE_TESTS})
                LABELS unit)
 endforeach()
 
+file(GLOB MIB_AUTHORING_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/authoring/*_test.cc)
+foreach(source ${MIB_AUTHORING_TESTS})
+  get_filename_component(stem ${source} NAME_WE)
+  mib_add_test(authoring_${stem} SOURCES ${source} LIBS mib_authoring LABELS unit)
+endforeach()
+
 file(GLOB MIB_EVAL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/eval/*_test.cc)
 foreach(source ${MIB_EVAL_TESTS})
   get_filename_component(stem ${source} NAME_WE)

@@ -9,28 +9,19 @@
 #include <fmt/core.h>
 
 #include <CLI/CLI.hpp>
-#include <chrono>
-#include <cmath>
 #include <filesystem>
-#include <map>
-#include <memory>
 #include <string>
-#include <vector>
 
 #include "commands.h"
-#include "mib/core/clip_ops.h"
-#include "mib/core/kinematics.h"
-#include "mib/core/motion_sequence.h"
+#include "mib/authoring/clip_frame_cache.h"
+#include "mib/authoring/keys_generation.h"
 #include "mib/core/rotation.h"
 #include "mib/offline/bvh.h"
 #include "mib/offline/error.h"
 #include "mib/offline/glb.h"
 #include "mib/offline/html_player.h"
 #include "mib/offline/keys_file.h"
-#include "mib/runtime/controller.h"
 #include "mib/runtime/model.h"
-#include "mib/runtime/root_path.h"
-#include "mib/runtime/sequence_generator.h"
 
 namespace mib::cli {
 namespace {
@@ -50,145 +41,18 @@ struct GenerateOptions {
   bool quiet = false;
 };
 
-// Clips read once, as motion sequences of the model's character.
-class ClipCache {
- public:
-  explicit ClipCache(const RuntimeModel& model) : model_(model) {}
-
-  struct Entry {
-    MotionSequence sequence;
-    double file_fps = 30.0;
-    int file_frames = 0;
-  };
-
-  const Entry& get(const ClipFrameRef& ref, const std::string& what) {
-    const std::string key = ref.clip + (ref.mirror ? "#mirror" : "");
-    auto it = cache_.find(key);
-    if (it != cache_.end()) return it->second;
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(ref.clip, ec)) {
-      throw Error(fmt::format("{}: {}: no such file", what, ref.clip));
-    }
-    const Clip clip = read_bvh(ref.clip);
-    if (const std::string problem = skeleton_mismatch(model_, clip.skeleton); !problem.empty()) {
-      throw Error(fmt::format("{}: {}: not the model's skeleton ({})", what, ref.clip, problem));
-    }
-    Entry entry;
-    entry.file_fps = clip.fps();
-    entry.file_frames = clip.num_frames();
-    MotionSequenceOptions options;
-    options.mirrored = ref.mirror;
-    std::string error;
-    if (!build_motion_sequence(clip, model_.profile, options, &entry.sequence, &error)) {
-      throw Error(fmt::format("{}: {}: {}", what, ref.clip, error));
-    }
-    return cache_.emplace(key, std::move(entry)).first->second;
-  }
-
-  // The frame of the sequence (model frame rate) that file frame `ref.frame` becomes.
-  int frame_of(const ClipFrameRef& ref, const std::string& what) {
-    const Entry& entry = get(ref, what);
-    if (ref.frame >= entry.file_frames) {
-      throw Error(fmt::format("{}: {}: frame {} is out of range (the clip has frames 0..{})", what,
-                              ref.clip, ref.frame, entry.file_frames - 1));
-    }
-    const int frame =
-        static_cast<int>(std::lround(ref.frame * entry.sequence.fps() / entry.file_fps));
-    return std::min(frame, entry.sequence.num_frames() - 1);
-  }
-
- private:
-  const RuntimeModel& model_;
-  std::map<std::string, Entry> cache_;
-};
-
-// Moves a key pose so that its root lands on `root` (positions, rotations and velocities turned
-// about the vertical).
-void re_root(const RootTransform& root, KeyPose* key) {
-  const Quat turn = root.rotation * key->root.rotation.conjugate();
-  for (size_t j = 0; j < key->pose.positions.size(); ++j) {
-    key->pose.positions[j] = turn * (key->pose.positions[j] - key->root.position) + root.position;
-    key->pose.rotations[j] = (turn * key->pose.rotations[j]).normalized();
-  }
-  for (Vec3& v : key->velocities) v = turn * v;
-  key->root = root;
-}
-
-RootTransform placement_root(const Placement& place, const RootTransform& start) {
-  RootTransform root;
-  root.position = Vec3(place.x, 0.0, place.z);
-  root.rotation = quat_from_yaw(degrees_to_radians(place.facing_deg));
-  if (place.relative) {
-    root.position = start.point_to_world(root.position);
-    root.position.y() = 0.0;
-    root.rotation = (start.rotation * root.rotation).normalized();
-  }
-  return root;
-}
-
-// Style weights from names: exact label names, or a suffix that names one label ("happy" for
-// "dataset-1_happy"). Weights are normalised to sum 1.
-std::vector<float> resolve_style(const RuntimeModel& model,
-                                 const std::vector<std::pair<std::string, double>>& named,
-                                 const std::string& where) {
-  if (named.empty()) return {};
-  if (model.style_labels.empty()) {
-    throw Error(fmt::format("{}: the model has no style labels (trained without --styles)", where));
-  }
-  std::vector<float> weights(model.style_labels.size(), 0.0f);
-  double total = 0.0;
-  for (const auto& [name, weight] : named) {
-    int index = -1;
-    std::vector<std::string> matches;
-    for (size_t s = 0; s < model.style_labels.size(); ++s) {
-      const std::string& label = model.style_labels[s];
-      if (label == name) {
-        index = static_cast<int>(s);
-        matches = {label};
-        break;
-      }
-      if (label.size() > name.size() + 1 &&
-          label.compare(label.size() - name.size(), name.size(), name) == 0 &&
-          label[label.size() - name.size() - 1] == '_') {
-        matches.push_back(label);
-        index = static_cast<int>(s);
-      }
-    }
-    if (matches.size() != 1) {
-      std::string list;
-      for (const std::string& l : (matches.empty() ? model.style_labels : matches)) {
-        list += (list.empty() ? "" : ", ") + l;
-      }
-      throw Error(fmt::format("{}: {} style \"{}\" (the model's styles{}: {})", where,
-                              matches.empty() ? "unknown" : "ambiguous", name,
-                              matches.empty() ? "" : " it matches", list));
-    }
-    weights[static_cast<size_t>(index)] += static_cast<float>(weight);
-    total += weight;
-  }
-  if (!(total > 0.0)) throw Error(fmt::format("{}: style weights sum to 0", where));
-  for (float& w : weights) w = static_cast<float>(w / total);
-  return weights;
-}
-
-// --html: the output as a player page, in metres. `context_poses` are local poses of `metres`;
-// `key_frames` count from the page's first frame.
-void write_generate_html(const GenerateOptions& o, const Skeleton& metres,
-                         const std::vector<Pose>& context_poses, const GeneratedSequence& generated,
-                         const std::vector<int>& key_frames, const std::vector<std::string>& labels,
-                         double fps) {
+// --html: the output as a player page, in metres, with the keys marked.
+void write_generate_html(const std::string& output, const std::string& html,
+                         const KeysGeneration& generated, double fps) {
   HtmlAnimation animation;
-  animation.title = std::filesystem::path(o.output).filename().string() + " (mib generate)";
-  animation.skeleton = metres;
+  animation.title = std::filesystem::path(output).filename().string() + " (mib generate)";
+  animation.skeleton = generated.skeleton_metres;
   animation.fps = fps;
-  for (const Pose& pose : context_poses) {
-    animation.frames.push_back(forward_kinematics(metres, pose));
-  }
-  animation.frames.insert(animation.frames.end(), generated.frames.begin(), generated.frames.end());
-  animation.key_frames = key_frames;
-  animation.key_labels = labels;
-  animation.context_frames = static_cast<int>(context_poses.size());
-  write_html_player(animation, o.html);
+  animation.frames = generated.world_frames;
+  animation.key_frames = generated.key_frames;
+  animation.key_labels = generated.key_labels;
+  animation.context_frames = generated.context_frames;
+  write_html_player(animation, html);
 }
 
 void run_generate(const GenerateOptions& o) {
@@ -212,120 +76,46 @@ void run_generate(const GenerateOptions& o) {
   const double fps = model.profile.frame_rate;
 
   KeysFile plan;
+  KeysGenerationOptions options;
   if (simple) {
     plan.start = parse_clip_frame(o.from, "--from");
     KeySpec key;
     key.pose = parse_clip_frame(o.to, "--to");
     key.time_s = o.frames / fps;
     plan.keys.push_back(key);
+    options.start_name = "--from";
+    options.key_name = "--to";
   } else {
     plan = read_keys_file(o.keys);
   }
-  const std::string source = simple ? std::string("--from") : o.keys + ": start";
-
-  ClipCache clips(model);
-  const int start_frame = clips.frame_of(plan.start, source);
-  const MotionSequence& context = clips.get(plan.start, source).sequence;
-  const RootTransform start_root = context.roots.roots[static_cast<size_t>(start_frame)];
-
-  std::vector<SequenceKey> keys;
-  for (size_t k = 0; k < plan.keys.size(); ++k) {
-    const KeySpec& spec = plan.keys[k];
-    const std::string where = simple ? std::string("--to") : fmt::format("{}: keys[{}]", o.keys, k);
-    const int frame = clips.frame_of(spec.pose, where);
-    SequenceKey key;
-    key.pose = key_pose_at_frame(clips.get(spec.pose, where).sequence, model.bone_joints, frame);
-    if (spec.place) re_root(placement_root(*spec.place, start_root), &key.pose);
-    key.frame = static_cast<int>(std::lround(spec.time_s * fps));
-    const int previous = keys.empty() ? 0 : keys.back().frame;
-    if (key.frame <= previous) {
-      throw Error(fmt::format("{}: time {} s is less than one frame after the previous key", where,
-                              spec.time_s));
-    }
-    key.style = resolve_style(model, spec.style, where);
-    keys.push_back(std::move(key));
-  }
-
-  ControllerOptions options;
+  options.context = o.context;
   options.foot_ik = !o.no_foot_ik;
   options.bidirectional = !o.no_bidirectional;
-  if (plan.trajectory_control) options.trajectory_control = *plan.trajectory_control;
   if (o.trajectory_control >= 0.0) options.trajectory_control = o.trajectory_control;
-  InBetweeningController controller(model, options);
-  if (!plan.path_points.empty()) {
-    std::vector<RootPathPoint> points;
-    for (const PathPointSpec& p : plan.path_points) {
-      RootPathPoint point;
-      point.time = p.time_s;
-      point.position = Vec3(p.x, 0.0, p.z);
-      if (p.facing_deg) point.facing = degrees_to_radians(*p.facing_deg);
-      if (plan.path_relative) {
-        point.position = start_root.point_to_world(point.position);
-        point.position.y() = 0.0;
-        const Vec3 forward = start_root.forward();
-        if (point.facing) *point.facing += std::atan2(forward.x(), forward.z());
-      }
-      points.push_back(point);
-    }
-    auto path = std::make_shared<CatmullRomPath>(std::move(points));
-    controller.set_path([path](double t) { return path->at(t); });
-  }
 
-  const auto begin = std::chrono::steady_clock::now();
-  GeneratedSequence generated;
-  if (!generate_sequence(&controller, context, start_frame, keys, &generated, &error)) {
-    throw Error(fmt::format("{}: {}", simple ? "generate" : o.keys, error));
-  }
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  ClipFrameCache clips(model);
+  const KeysGeneration generated = generate_from_keys(model, plan, options, &clips);
 
-  Clip out;
-  out.skeleton = model.skeleton;
-  out.frame_time = 1.0 / fps;
-  const double unit = model.profile.unit_scale;
-  const int first_context = std::max(0, start_frame - o.context);
-  for (int f = first_context; f < start_frame; ++f) {
-    Pose pose = context.clip.frames[static_cast<size_t>(f)];
-    for (Vec3& t : pose.translations) t /= unit;
-    out.frames.push_back(std::move(pose));
-  }
-  for (const GlobalPose& g : generated.frames) {
-    out.frames.push_back(controller.clip_pose(g));
-  }
-  write_bvh(out, o.output);
+  write_bvh(generated.clip, o.output);
   if (!o.glb.empty()) {
     GlbWriteOptions glb_options;
-    glb_options.unit_scale = unit;
-    write_glb(out, o.glb, glb_options);
+    glb_options.unit_scale = model.profile.unit_scale;
+    write_glb(generated.clip, o.glb, glb_options);
   }
-  const int steps = static_cast<int>(generated.frames.size()) - 1;
+  const int steps = generated.generated_steps;
   std::printf("wrote %s: %d frames at %g fps (%d context, %d generated), %zu keys, %.2f ms/frame\n",
-              o.output.c_str(), out.num_frames(), fps, start_frame - first_context, steps,
-              keys.size(), steps > 0 ? 1000.0 * seconds / steps : 0.0);
+              o.output.c_str(), generated.clip.num_frames(), fps, generated.context_frames, steps,
+              generated.key_frames.size(), steps > 0 ? 1000.0 * generated.seconds / steps : 0.0);
   if (!o.quiet) {
     for (size_t k = 0; k < generated.reach.size(); ++k) {
       std::printf("  key %zu at frame %d: reach error before correction %.1f cm, %.1f deg\n", k + 1,
-                  keys[k].frame + (start_frame - first_context),
-                  100.0 * generated.reach[k].position_m,
+                  generated.key_frames[k], 100.0 * generated.reach[k].position_m,
                   radians_to_degrees(generated.reach[k].rotation_rad));
     }
   }
   if (!o.glb.empty()) std::printf("wrote %s\n", o.glb.c_str());
-
   if (!o.html.empty()) {
-    std::vector<int> key_frames;
-    std::vector<std::string> labels;
-    for (size_t k = 0; k < keys.size(); ++k) {
-      const ClipFrameRef& ref = plan.keys[k].pose;
-      key_frames.push_back(keys[k].frame + (start_frame - first_context));
-      labels.push_back(fmt::format("key {}: {}:{}{}", k + 1,
-                                   std::filesystem::path(ref.clip).filename().string(), ref.frame,
-                                   ref.mirror ? ":mirror" : ""));
-    }
-    const std::vector<Pose> context_poses(context.clip.frames.begin() + first_context,
-                                          context.clip.frames.begin() + start_frame);
-    write_generate_html(o, controller.skeleton(), context_poses, generated, key_frames, labels,
-                        fps);
+    write_generate_html(o.output, o.html, generated, fps);
     std::printf("wrote %s\n", o.html.c_str());
   }
 }

@@ -1,0 +1,55 @@
+// A keys file (start, keyframes with times, placements and styles, an optional root path) turned
+// into motion with a model: what `mib generate` writes and what the authoring tool plays.
+#ifndef MIB_AUTHORING_KEYS_GENERATION_H_
+#define MIB_AUTHORING_KEYS_GENERATION_H_
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mib/authoring/clip_frame_cache.h"
+#include "mib/core/clip.h"
+#include "mib/core/kinematics.h"
+#include "mib/offline/keys_file.h"
+#include "mib/runtime/controller.h"
+#include "mib/runtime/model.h"
+
+namespace mib {
+
+struct KeysGenerationOptions {
+  int context = 10;  // frames of the start clip put before the start frame (fewer if it has fewer)
+  bool foot_ik = true;
+  bool bidirectional = true;
+  std::optional<double> trajectory_control;  // tau in [0, 1]; replaces the keys file's
+  // How messages name the start and the keys; empty: "<keys file>: start" and
+  // "<keys file>: keys[k]" (without the file when the plan has no path).
+  std::string start_name;
+  std::string key_name;
+};
+
+struct KeysGeneration {
+  // The model's skeleton in the clips' length unit at the model's frame rate: `context_frames`
+  // frames of the start clip, then the start frame and every generated frame up to the last key.
+  Clip clip;
+  int context_frames = 0;
+  std::vector<int> key_frames;          // the frame of `clip` at each key
+  std::vector<std::string> key_labels;  // "key 1: run.bvh:30", one per key
+  std::vector<ReachError> reach;        // one per key, before the final correction
+  // Every frame of `clip` as world positions and rotations in metres on `skeleton_metres` (for
+  // players), and the predicted contacts per frame (empty for the context frames).
+  Skeleton skeleton_metres;
+  std::vector<GlobalPose> world_frames;
+  std::vector<std::vector<float>> contacts;
+  int generated_steps = 0;  // frames the model predicted
+  double seconds = 0.0;     // wall time of the in-betweening itself
+};
+
+// Resolves `plan` against `model` (clips through `clips`, styles by name, placements, the path)
+// and in-betweens it. Throws Error naming the key and file for anything that does not fit:
+// missing clip, frame out of range, another skeleton, keys less than a frame apart, unknown style.
+KeysGeneration generate_from_keys(const RuntimeModel& model, const KeysFile& plan,
+                                  const KeysGenerationOptions& options, ClipFrameCache* clips);
+
+}  // namespace mib
+
+#endif  // MIB_AUTHORING_KEYS_GENERATION_H_
