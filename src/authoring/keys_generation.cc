@@ -95,7 +95,8 @@ KeysGeneration generate_from_keys(const RuntimeModel& model, const KeysFile& pla
   controller_options.foot_ik = options.foot_ik;
   controller_options.bidirectional = options.bidirectional;
   if (plan.trajectory_control) controller_options.trajectory_control = *plan.trajectory_control;
-  if (options.trajectory_control) controller_options.trajectory_control = *options.trajectory_control;
+  if (options.trajectory_control)
+    controller_options.trajectory_control = *options.trajectory_control;
   InBetweeningController controller(model, controller_options);
   if (!plan.path_points.empty()) {
     auto path = world_path(plan, start_root);
