@@ -26,12 +26,30 @@ Clip make_clip(const Skeleton& skeleton, double frame_time, std::span<const Pose
 
 }  // namespace
 
-ModelInBetweener::ModelInBetweener(const std::string& path, ControllerOptions options, int threads)
-    : options_(options), threads_(std::max(1, threads)) {
+ModelInBetweener::ModelInBetweener(const std::string& path, ControllerOptions options, int threads,
+                                   bool ground_truth_path)
+    : options_(options), threads_(std::max(1, threads)), ground_truth_path_(ground_truth_path) {
   std::string error;
   if (!read_model(path, &model_, &error)) throw Error(error);
   name_ = std::filesystem::path(path).stem().string();
   display_name_ = "model " + name_;
+  // Variants of one model get names of their own (JSON keys, report rows).
+  std::vector<std::string> notes;
+  if (!options_.bidirectional) {
+    name_ += "-ego";
+    notes.push_back("ego-centric only");
+  }
+  if (ground_truth_path_) {
+    name_ += "-truepath";
+    notes.push_back("true path");
+  }
+  if (ground_truth_path_ || options_.trajectory_control != ControllerOptions{}.trajectory_control) {
+    name_ += fmt::format("-tau{:g}", options_.trajectory_control);
+    notes.push_back(fmt::format("tau {:g}", options_.trajectory_control));
+  }
+  for (size_t i = 0; i < notes.size(); ++i) {
+    display_name_ += (i == 0 ? " (" : ", ") + notes[i] + (i + 1 == notes.size() ? ")" : "");
+  }
 }
 
 void ModelInBetweener::in_between(const InBetweenBatch& batch,
@@ -58,6 +76,26 @@ void ModelInBetweener::in_between(const InBetweenBatch& batch,
       bool ok = build_motion_sequence(context_clip, model_.profile, {}, &context, &error) &&
                 build_motion_sequence(target_clip, model_.profile, {}, &target, &error) &&
                 controller.start(context, context.num_frames() - 1, &error);
+      MotionSequence whole;  // context, truth and target: the true root path
+      if (ok && ground_truth_path_) {
+        std::vector<Pose> frames(request.context.begin(), request.context.end());
+        frames.insert(frames.end(), request.truth.begin(), request.truth.end());
+        frames.push_back(*request.target);
+        const Clip clip = make_clip(model_.skeleton, batch.frame_time, frames);
+        ok = build_motion_sequence(clip, model_.profile, {}, &whole, &error);
+        if (ok) {
+          // The controller's clock is 0 at the last context frame.
+          const double start = (context.num_frames() - 1) * batch.frame_time;
+          controller.set_path([&whole, start](double time) {
+            PathPoint p;
+            const RootTransform root = whole.roots.root_at_time(start + time);
+            p.position = root.position;
+            p.direction = root.forward();
+            p.velocity = whole.roots.velocity_at_time(start + time);
+            return p;
+          });
+        }
+      }
       if (ok) {
         KeyPose key = key_pose_at_frame(target, model_.bone_joints, 0);
         std::fill(key.velocities.begin(), key.velocities.end(), Vec3::Zero());
@@ -84,6 +122,7 @@ void ModelInBetweener::in_between(const InBetweenBatch& batch,
         previous = &poses.back();
       }
       reach[i] = controller.last_reach_error();
+      controller.set_path({});  // it refers to this request's `whole`
     }
   };
   std::vector<std::thread> pool;

@@ -348,9 +348,9 @@ class BatchScorer {
     batch.frame_time = setup_.frame_time;
     for (const MotionWindow& window : windows) {
       const std::span<const Pose> frames(window.frames);
-      batch.requests.push_back(
-          InBetweenRequest{frames.first(kContextFrames),
-                           &window.frames[static_cast<size_t>(kContextFrames + n)], n});
+      batch.requests.push_back(InBetweenRequest{
+          frames.first(kContextFrames), &window.frames[static_cast<size_t>(kContextFrames + n)], n,
+          frames.subspan(kContextFrames, static_cast<size_t>(n))});
     }
     for (size_t m = 0; m < methods_.size(); ++m) {
       methods_[m]->in_between(batch, &predicted_);

@@ -28,6 +28,7 @@ std::string validate_config(const MoeConfig& c) {
   }
   if (c.epochs < 1) return "epochs must be at least 1";
   if (c.batch_size < 1) return "batch_size must be at least 1";
+  if (!(c.phase_dropout >= 0.0 && c.phase_dropout <= 1.0)) return "phase_dropout must be in [0, 1]";
   if (!(c.learning_rate > 0.0) || !std::isfinite(c.learning_rate)) {
     return "learning_rate must be positive";
   }
@@ -59,6 +60,7 @@ std::string format_config_json(const MoeConfig& c, int indent) {
   json["gating_hidden"] = c.gating_hidden;
   json["dropout"] = c.dropout;
   json["phases"] = c.phases;
+  json["phase_dropout"] = c.phase_dropout;
   json["epochs"] = c.epochs;
   json["batch_size"] = c.batch_size;
   json["learning_rate"] = c.learning_rate;
@@ -110,6 +112,7 @@ MoeConfig parse_config_json(const std::string& text, const std::string& source,
   get("gating_hidden", &c.gating_hidden);
   get("dropout", &c.dropout);
   get("phases", &c.phases);
+  get("phase_dropout", &c.phase_dropout);
   get("epochs", &c.epochs);
   get("batch_size", &c.batch_size);
   get("learning_rate", &c.learning_rate);

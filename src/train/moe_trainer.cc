@@ -26,6 +26,7 @@
 #include "mib/train/pae_trainer.h"
 #include "mib/train/schedule.h"
 #include "moe_module.h"
+#include "phase_dropout.h"
 
 #ifndef MIB_GIT_COMMIT
 #define MIB_GIT_COMMIT ""
@@ -126,6 +127,7 @@ struct MoeTrainer::State {
   // The character when the dataset header does not record it (set_character).
   std::string profile_json, skeleton_bvh;
   bool gated = false;
+  int phase_begin = 0, phase_end = 0;  // the phase block of X
   MoeModule module{nullptr};
   std::unique_ptr<AdamWRestarts> optimizer;
   std::vector<long long> train_ids;       // samples outside the held-out sequences
@@ -184,6 +186,8 @@ std::unique_ptr<MoeTrainer::State> make_state(const MoeConfig& config, const Dat
   shape.input_size = layout.input_size();
   shape.output_size = layout.output_size();
   const FeatureBlock& phases = layout.block(InputBlock::kPhases);
+  state->phase_begin = phases.offset;
+  state->phase_end = phases.end();
   for (int i = 0; i < layout.input_size(); ++i) {
     const bool phase = i >= phases.offset && i < phases.end();
     if (!phase) shape.main_inputs.push_back(i);
@@ -226,6 +230,12 @@ void MoeTrainer::set_epochs(int epochs) { state_->config.epochs = std::max(1, ep
 void MoeTrainer::set_threads(int threads) {
   state_->config.threads = std::max(1, threads);
   set_torch_threads(state_->config.threads);
+}
+void MoeTrainer::set_phase_dropout(double share) {
+  MoeConfig config = state_->config;
+  config.phase_dropout = share;
+  if (const std::string problem = validate_config(config); !problem.empty()) throw Error(problem);
+  state_->config = config;
 }
 void MoeTrainer::set_precision(const std::string& precision) {
   MoeConfig config = state_->config;
@@ -291,6 +301,10 @@ std::optional<MoeEpochReport> MoeTrainer::train_epoch(
           s.train_ids[static_cast<size_t>(order[static_cast<size_t>(first + i)])];
     }
     fill_batch(data, ids.data(), n, x.data_ptr<float>(), y.data_ptr<float>());
+    if (s.gated) {
+      drop_phase_rows(config.phase_dropout, config.seed, epoch, b, n, data.input_size(),
+                      s.phase_begin, s.phase_end, x.data_ptr<float>());
+    }
     const torch::Tensor input = x.narrow(0, 0, n);
     const torch::Tensor target = module->normalise_output(y.narrow(0, 0, n));
     const ScheduleValues values = cosine_restart_schedule(

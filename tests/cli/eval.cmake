@@ -59,3 +59,20 @@ mib_add_cli_test(eval_lafan1_data_classes EXIT 0
 mib_add_cli_test(eval_splits_leave_no_test_files EXIT 1
   OUTPUT "mib: error: --splits: none of the test files is in the test split"
   ARGS eval --splits --train ${walker} --test ${walker} --baseline interp)
+
+# Ablation variants of a model (the shipped default on the example clips): ego-centric only
+# (Table 2) and the true root path as the user's path at a given tau (Table 4), one row each.
+mib_add_cli_test(eval_model_variants EXIT 0
+  OUTPUT "^  model bandai-namco \\(ego-centric only, true path, tau 1\\) +[0-9.]+$"
+  ARGS eval -q --protocol long --profile "$MIB_SOURCE_DIR/profiles/bandai-namco.json" --lengths 30
+       --train "$MIB_SOURCE_DIR/examples/walk_normal.bvh"
+       --test "$MIB_SOURCE_DIR/examples/run_normal.bvh"
+       --model "$MIB_SOURCE_DIR/models/bandai-namco.mib" --trajectory-control 1
+       --ground-truth-path --compare-bidirectional --threads 1)
+mib_add_cli_test(eval_variants_need_a_model EXIT 1
+  OUTPUT "--trajectory-control, --ground-truth-path and --compare-bidirectional need --model"
+  ARGS eval --train ${walker} --test ${walker} --baseline interp --ground-truth-path)
+mib_add_cli_test(eval_tau_out_of_range EXIT 1
+  OUTPUT "--trajectory-control 2: expected values in \\[0, 1\\]"
+  ARGS eval --train ${walker} --test ${walker} --model "$MIB_SOURCE_DIR/models/bandai-namco.mib"
+       --trajectory-control 2)

@@ -47,14 +47,38 @@ struct EvalCommandOptions {
   int threads = 2;
   bool splits = false;
   bool quiet = false;
+  // Model variants (ablations): every model runs once per tau, and also ego-centric only.
+  std::vector<double> trajectory_control;
+  bool ground_truth_path = false;
+  bool compare_bidirectional = false;
 };
 
 // The in-betweener for a trained model file (the runtime controller).
-std::unique_ptr<eval::InBetweener> load_model(const std::string& path, int threads) {
+std::unique_ptr<eval::InBetweener> load_model(const std::string& path, ControllerOptions controller,
+                                              const EvalCommandOptions& options) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
     throw Error("--model " + path + ": no such file");
-  return std::make_unique<eval::ModelInBetweener>(path, ControllerOptions{}, threads);
+  return std::make_unique<eval::ModelInBetweener>(path, controller, options.threads,
+                                                  options.ground_truth_path);
+}
+
+// Every variant of the models the options ask for: one per tau (or the default), each also
+// ego-centric only with --compare-bidirectional.
+std::vector<ControllerOptions> model_variants(const EvalCommandOptions& options) {
+  std::vector<double> taus = options.trajectory_control;
+  if (taus.empty()) taus.push_back(ControllerOptions{}.trajectory_control);
+  std::vector<ControllerOptions> variants;
+  for (const bool bidirectional : {true, false}) {
+    if (!bidirectional && !options.compare_bidirectional) continue;
+    for (const double tau : taus) {
+      ControllerOptions controller;
+      controller.trajectory_control = tau;
+      controller.bidirectional = bidirectional;
+      variants.push_back(controller);
+    }
+  }
+  return variants;
 }
 
 // The command as a user would retype it; long file lists are shortened.
@@ -79,6 +103,14 @@ std::string command_line(const EvalCommandOptions& options) {
       text += fmt::format("{}{}", i == 0 ? "" : ",", options.lengths[i]);
     }
   }
+  if (!options.trajectory_control.empty()) {
+    text += " --trajectory-control ";
+    for (size_t i = 0; i < options.trajectory_control.size(); ++i) {
+      text += fmt::format("{}{:g}", i == 0 ? "" : ",", options.trajectory_control[i]);
+    }
+  }
+  if (options.ground_truth_path) text += " --ground-truth-path";
+  if (options.compare_bidirectional) text += " --compare-bidirectional";
   if (!options.json.empty()) text += " --json " + options.json;
   if (!options.report.empty()) text += " --report " + options.report;
   return text;
@@ -159,8 +191,20 @@ void run_eval(EvalCommandOptions options) {
     seen.push_back(name);
     owned.push_back(eval::make_baseline(name));
   }
+  if (options.models.empty() && (options.ground_truth_path || options.compare_bidirectional ||
+                                 !options.trajectory_control.empty())) {
+    throw Error(
+        "--trajectory-control, --ground-truth-path and --compare-bidirectional need --model");
+  }
+  for (const double tau : options.trajectory_control) {
+    if (!(tau >= 0.0 && tau <= 1.0)) {
+      throw Error(fmt::format("--trajectory-control {}: expected values in [0, 1]", tau));
+    }
+  }
   for (const std::string& model : options.models) {
-    owned.push_back(load_model(model, options.threads));
+    for (const ControllerOptions& controller : model_variants(options)) {
+      owned.push_back(load_model(model, controller, options));
+    }
   }
   std::vector<eval::InBetweener*> methods;
   for (const auto& method : owned) methods.push_back(method.get());
@@ -255,6 +299,16 @@ void register_eval_command(CLI::App& app) {
   command->add_flag("--splits", options->splits,
                     "Keep only the training takes of --train and the test takes of --test, by the "
                     "project's fixed splits (shared/data/README.md), so both may name one folder");
+  command
+      ->add_option("--trajectory-control", options->trajectory_control,
+                   "Models: tau values in [0, 1] (e.g. 0,0.5,1), one run of each model per value")
+      ->delimiter(',')
+      ->type_name("T,T,...");
+  command->add_flag("--ground-truth-path", options->ground_truth_path,
+                    "Models follow each window's true root path as a user's path (the "
+                    "trajectory-control ablation, with --trajectory-control)");
+  command->add_flag("--compare-bidirectional", options->compare_bidirectional,
+                    "Also run each model with ego-centric predictions only (no goal blend)");
   command->add_option("--threads", options->threads, "Threads reading files and running models")
       ->capture_default_str();
   command->add_flag("-q,--quiet", options->quiet, "No progress on stderr");

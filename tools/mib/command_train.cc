@@ -59,7 +59,9 @@ struct TrainOptions {
   int threads = 0;
   long long max_samples = 0;
   std::string precision;
+  double phase_dropout = 0.0;
   const CLI::Option* seed_option = nullptr;
+  const CLI::Option* phase_dropout_option = nullptr;
   const CLI::Option* epochs_option = nullptr;
   const CLI::Option* threads_option = nullptr;
   const CLI::Option* max_samples_option = nullptr;
@@ -78,6 +80,7 @@ train::MoeConfig fresh_config(const TrainOptions& options) {
   if (options.threads_option->count() > 0) config.threads = options.threads;
   if (options.max_samples_option->count() > 0) config.max_samples_per_epoch = options.max_samples;
   if (options.precision_option->count() > 0) config.precision = options.precision;
+  if (options.phase_dropout_option->count() > 0) config.phase_dropout = options.phase_dropout;
   if (const std::string problem = train::validate_config(config); !problem.empty()) {
     throw Error(problem);
   }
@@ -99,6 +102,7 @@ void check_resumed_config(const TrainOptions& options, const train::MoeConfig& s
     given.epochs = saved.epochs;
     given.threads = saved.threads;
     given.precision = saved.precision;
+    if (options.phase_dropout_option->count() > 0) given.phase_dropout = saved.phase_dropout;
     if (train::format_config_json(given) != train::format_config_json(saved)) {
       throw differs("--config " + options.config);
     }
@@ -157,6 +161,9 @@ void run_train(const TrainOptions& options) {
     if (options.epochs_option->count() > 0) trainer->set_epochs(options.epochs);
     if (options.threads_option->count() > 0) trainer->set_threads(options.threads);
     if (options.precision_option->count() > 0) trainer->set_precision(options.precision);
+    if (options.phase_dropout_option->count() > 0) {
+      trainer->set_phase_dropout(options.phase_dropout);
+    }
   } else {
     trainer = std::make_unique<train::MoeTrainer>(config, data, options.dataset);
   }
@@ -326,6 +333,13 @@ void register_train_command(CLI::App& app) {
       command->add_option("--precision", options->precision, "Weights stored in the model file")
           ->check(CLI::IsMember({"float32", "float16", "bfloat16"}))
           ->default_str(defaults.precision);
+  options->phase_dropout_option =
+      command
+          ->add_option("--phase-dropout", options->phase_dropout,
+                       "Share of training samples whose phase input is zeroed (also when resuming: "
+                       "fine-tunes a run)")
+          ->check(CLI::Range(0.0, 1.0))
+          ->default_str("0");
   command->add_flag("-q,--quiet", options->quiet, "No progress line on stderr (epoch lines stay)");
   command->footer(
       "The network follows the dataset's layout (phases, goal outputs, styles). After every\n"

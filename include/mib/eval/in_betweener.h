@@ -25,6 +25,10 @@ struct InBetweenRequest {
   std::span<const Pose> context;  // oldest first; context.back() is the last frame before the gap
   const Pose* target = nullptr;   // the keyframe after the gap
   int length = 0;                 // n: how many poses to return
+  // The n ground-truth poses of the gap. Only for the trajectory-control ablation, where a model
+  // is given the true root path as a user's path (ModelInBetweener, ground_truth_path); every
+  // other method and mode must not read it.
+  std::span<const Pose> truth;
 };
 
 // Views into the evaluator's windows; valid only during the call that receives it.

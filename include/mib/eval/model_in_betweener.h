@@ -21,8 +21,11 @@ namespace mib::eval {
 
 class ModelInBetweener : public InBetweener {
  public:
-  // Throws mib::Error when the file cannot be read.
-  ModelInBetweener(const std::string& path, ControllerOptions options = {}, int threads = 2);
+  // Throws mib::Error when the file cannot be read. With `ground_truth_path` the controller
+  // follows the window's true root path as a user's path (with options.trajectory_control as
+  // tau), the setting of the paper's trajectory-control ablation (Table 4).
+  ModelInBetweener(const std::string& path, ControllerOptions options = {}, int threads = 2,
+                   bool ground_truth_path = false);
 
   std::string name() const override { return name_; }
   std::string display_name() const override { return display_name_; }
@@ -36,6 +39,7 @@ class ModelInBetweener : public InBetweener {
   RuntimeModel model_;
   ControllerOptions options_;
   int threads_;
+  bool ground_truth_path_;
   std::string name_, display_name_;
   ReachError mean_reach_;
 };

@@ -27,6 +27,11 @@ struct MoeConfig {
   // "on": phase-gated experts (error without phases); "none": the plain network (1 expert, no
   // gating; the phases are not read) even if the dataset has them, for the ablation.
   std::string phases = "auto";
+  // Share of training samples whose phase input is zeroed (amplitude 0 everywhere, what the
+  // runtime has before it knows any phase), so the network also learns to predict the motion and
+  // its phases from the motion alone. Without it, phases bootstrapped at run time (from the context
+  // frames) meet a network that only ever saw the autoencoder's phases. Validation never drops.
+  double phase_dropout = 0.0;
   int epochs = 150;
   int batch_size = 256;
   double learning_rate = 1e-4;      // peak of the cosine schedule

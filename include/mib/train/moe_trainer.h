@@ -68,6 +68,8 @@ class MoeTrainer {
   // Changes what does not alter the run's results: the total epochs and the threads.
   void set_epochs(int epochs);
   void set_threads(int threads);
+  // Fine-tuning a resumed run with another phase dropout (recorded in the config and the log).
+  void set_phase_dropout(double share);
   void set_precision(const std::string& precision);  // of export; throws for an unknown name
 
   // The character (profile JSON, skeleton BVH text) for export when the dataset header does not
