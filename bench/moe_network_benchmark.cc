@@ -1,7 +1,8 @@
 // Per-call latency of MoeNetwork::predict() (and per column of MoeBatchNetwork::predict_batch()
 // at batch 64, "batch64" below) on a random model of the reference's size (J = 22,
 // C = 5, P = 5, S = 0: 784 inputs, 757 outputs; 8 experts, main hidden 512, gating hidden 128),
-// single-threaded, for each weight precision and with experts of gate weight < 0.05 skipped.
+// single-threaded, for each weight precision (float32, fp16, bf16, int8) and with experts of gate
+// weight < 0.05 skipped.
 //
 // The call is memory-bandwidth bound, so it reports the weight bytes each call streams
 // ("weight_MB") and the rate at which it streams them ("weight_bytes_per_second"). The gating
@@ -69,10 +70,21 @@ BENCHMARK_CAPTURE(predict, float16_portable,
 BENCHMARK_CAPTURE(predict, bfloat16_portable,
                   MoeOptions{.weights = WeightPrecision::kBFloat16, .simd = false})
     ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(predict, int8, MoeOptions{.weights = WeightPrecision::kInt8})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(predict, int8_avx2,
+                  MoeOptions{.weights = WeightPrecision::kInt8, .avx512 = false})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(predict, int8_portable,
+                  MoeOptions{.weights = WeightPrecision::kInt8, .simd = false})
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(predict, float32_skip_0_05, MoeOptions{.skip_gate_below = 0.05f})
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(predict, bfloat16_skip_0_05,
                   MoeOptions{.skip_gate_below = 0.05f, .weights = WeightPrecision::kBFloat16})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(predict, int8_skip_0_05,
+                  MoeOptions{.skip_gate_below = 0.05f, .weights = WeightPrecision::kInt8})
     ->Unit(benchmark::kMicrosecond);
 
 // Time per column of a batch of 64 inputs.
@@ -106,6 +118,17 @@ BENCHMARK_CAPTURE(predict_batch, batch64_float16_skip_0_05,
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(predict_batch, batch64_bfloat16_skip_0_05,
                   MoeOptions{.skip_gate_below = 0.05f, .weights = WeightPrecision::kBFloat16})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(predict_batch, batch64_int8_skip_0_05,
+                  MoeOptions{.skip_gate_below = 0.05f, .weights = WeightPrecision::kInt8})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(predict_batch, batch64_int8_skip_0_05_avx2,
+                  MoeOptions{
+                      .skip_gate_below = 0.05f, .weights = WeightPrecision::kInt8, .avx512 = false})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(predict_batch, batch64_int8_skip_0_05_portable,
+                  MoeOptions{
+                      .skip_gate_below = 0.05f, .weights = WeightPrecision::kInt8, .simd = false})
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(predict_batch, batch64_bfloat16_skip_0_05_portable,
                   MoeOptions{.skip_gate_below = 0.05f,

@@ -15,6 +15,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libeigen3-dev libcli11-dev nlohmann-json3-dev libfmt-dev
   libtinygltf-dev libassimp-dev
+  libcpp-httplib-dev                     # mib serve (the authoring tool's web server)
   libtorch-dev libopenblas0-openmp libtcmalloc-minimal4  # training (mib_train)
   python3-torch                          # mib bench-train: the PyTorch side of the comparison
   nodejs chromium                        # browser test of the HTML player (tests/browser)

@@ -26,6 +26,8 @@ mib_embed_file(TARGET mib_offline INPUT ${PROJECT_SOURCE_DIR}/web/player/player.
                FUNCTION player_css)
 mib_embed_file(TARGET mib_offline INPUT ${PROJECT_SOURCE_DIR}/web/player/player.js
                FUNCTION player_js)
+mib_embed_file(TARGET mib_offline INPUT ${PROJECT_SOURCE_DIR}/web/player/motion_view.js
+               FUNCTION motion_view_js)
 mib_embed_file(TARGET mib_offline INPUT ${PROJECT_SOURCE_DIR}/third_party/three/three.player.min.js
                FUNCTION three_js)
 
@@ -37,6 +39,24 @@ add_library(mib_authoring STATIC ${MIB_AUTHORING_SOURCES})
 target_link_libraries(mib_authoring
   PUBLIC mib_offline mib_runtime
   PRIVATE mib_compile_options fmt::fmt)
+
+# mib_server: `mib serve`, the authoring tool in the browser: an HTTP server (cpp-httplib, found
+# through pkg-config) with a JSON API over mib_authoring, and the page's files (web/authoring/)
+# compiled in, so that the tool runs from any folder.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
+file(GLOB MIB_SERVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/*.cc)
+add_library(mib_server STATIC ${MIB_SERVER_SOURCES})
+target_link_libraries(mib_server
+  PUBLIC mib_authoring
+  PRIVATE mib_compile_options PkgConfig::HTTPLIB nlohmann_json::nlohmann_json fmt::fmt
+          Threads::Threads)
+foreach(file index.html app.css api.js app.js clip_browser.js composition.js ground.js key_panel.js
+             stage.js timeline.js)
+  string(REGEX REPLACE "[.]" "_" function "authoring_${file}")
+  mib_embed_file(TARGET mib_server INPUT ${PROJECT_SOURCE_DIR}/web/authoring/${file}
+                 FUNCTION ${function})
+endforeach()
 
 # mib_eval: the evaluation harness (benchmark windows, metrics, baselines, protocols, reports).
 file(GLOB MIB_EVAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/eval/*.cc)

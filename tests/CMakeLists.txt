@@ -1,17 +1,19 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# mib_add_test(NAME SOURCES a.cc b.cc LIBS lib... LABELS unit|data|cli)
-# One executable per module; asserts stay on in tests.
+# mib_add_test(NAME SOURCES a.cc b.cc LIBS lib... LABELS unit|data|cli [PREFIX p.])
+# One executable per module; asserts stay on in tests. PREFIX starts the CTest names of its tests
+# (so that `ctest -R server` selects a module).
 function(mib_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "PREFIX" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main mib_compile_options)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     MIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}" MIB_BINARY_DIR="${PROJECT_BINARY_DIR}")
   target_compile_options(${name} PRIVATE -UNDEBUG)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_PREFIX "${ARG_PREFIX}"
+                       PROPERTIES LABELS "${ARG_LABELS}")
 endfunction()
 
 file(GLOB MIB_CORE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*_test.cc)
@@ -37,7 +39,18 @@ endforeach()
 file(GLOB MIB_AUTHORING_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/authoring/*_test.cc)
 foreach(source ${MIB_AUTHORING_TESTS})
   get_filename_component(stem ${source} NAME_WE)
-  mib_add_test(authoring_${stem} SOURCES ${source} LIBS mib_authoring LABELS unit)
+  mib_add_test(authoring_${stem} SOURCES ${source} LIBS mib_authoring LABELS unit
+               PREFIX authoring.)
+endforeach()
+
+# The authoring tool's server: its API without HTTP, and over HTTP on a free port (with httplib's
+# client).
+file(GLOB MIB_SERVER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/*_test.cc)
+foreach(source ${MIB_SERVER_TESTS})
+  get_filename_component(stem ${source} NAME_WE)
+  mib_add_test(server_${stem} SOURCES ${source}
+               LIBS mib_server nlohmann_json::nlohmann_json PkgConfig::HTTPLIB LABELS unit
+               PREFIX server.)
 endforeach()
 
 file(GLOB MIB_EVAL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/eval/*_test.cc)
@@ -72,6 +85,14 @@ endif()
 
 # The HTML player in headless Chromium (tests/browser/run.sh: node, npm and Chromium; it skips with
 # exit 77 when one is missing). It opens a page that `mib convert` writes.
-add_test(NAME browser_player COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/run.sh)
+add_test(NAME browser_player COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/run.sh player.test.mjs)
 set_tests_properties(browser_player PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 180
                      ENVIRONMENT "MIB_BIN=$<TARGET_FILE:mib>")
+# The authoring tool (`mib serve` on a free port, the shipped model and examples/) in the same
+# headless Chromium. RESOURCE_LOCK: the two share tests/browser/node_modules, which run.sh
+# installs on first use.
+add_test(NAME browser_authoring
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/run.sh authoring.test.mjs)
+set_tests_properties(browser_authoring PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 300
+                     ENVIRONMENT "MIB_BIN=$<TARGET_FILE:mib>")
+set_tests_properties(browser_player browser_authoring PROPERTIES RESOURCE_LOCK mib_browser_npm)

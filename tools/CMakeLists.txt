@@ -4,7 +4,7 @@ if(NOT MIB_BUILD_TRAINING)
   list(FILTER MIB_CLI_SOURCES EXCLUDE REGEX "/(command_train_phases|command_phases|phase_inputs|command_train|command_bench_train|openmp_env|training_run)\\.cc$")
 endif()
 add_executable(mib ${MIB_CLI_SOURCES})
-target_link_libraries(mib PRIVATE mib_runtime mib_offline mib_authoring mib_eval mib_compile_options CLI11::CLI11 fmt::fmt
+target_link_libraries(mib PRIVATE mib_runtime mib_offline mib_authoring mib_server mib_eval mib_compile_options CLI11::CLI11 fmt::fmt
                                   nlohmann_json::nlohmann_json)
 if(MIB_BUILD_TRAINING)
   target_link_libraries(mib PRIVATE mib_train)

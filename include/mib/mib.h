@@ -56,6 +56,34 @@ int mib_start(mib_character* character, const float* rotations, const float* tra
 int mib_set_target(mib_character* character, const float* rotations, const float* translations,
                    int frames_ahead, const float* style);
 
+/* Partial keyframes: the paper's end-effector constraints. The end effectors are the joints a
+ * keyframe can place on their own (the model's hands and feet); index 0 <= i < count. */
+int mib_effector_count(const mib_character* character);
+int mib_effector_joint(const mib_character* character, int index); /* a joint, -1 out of range */
+
+/* Like mib_set_target, but only the `pinned_count` joints in `pinned_joints` must be met at the
+ * key: the model's root bone (the hips, in position and rotation; the body moves with it) and end
+ * effectors (in position and rotation). The rest of the pose guides the model and is otherwise
+ * free. `pinned_joints` may be null when `pinned_count` is 0 (nothing pinned; add targets with
+ * mib_set_effector_target). */
+int mib_set_partial_target(mib_character* character, const float* rotations,
+                           const float* translations, const int* pinned_joints, int pinned_count,
+                           int frames_ahead, const float* style);
+
+/* Adds an end-effector target to the keyframe ahead (set by mib_set_target or
+ * mib_set_partial_target; replaces an earlier target of the same joint): `joint`, one of the end
+ * effectors, reaches world position `position` (x, y, z in clip units, as mib_get_positions) at
+ * the key, by inverse kinematics on its limb blended in before the key; it keeps its rotation.
+ * MIB_ERROR_ARGUMENT when the joint is not an end effector, the position is not finite or out of
+ * reach of the limb in the key pose; MIB_ERROR_STATE without a keyframe ahead. */
+int mib_set_effector_target(mib_character* character, int joint, const float* position);
+
+/* At the last keyframe reached, before the correction onto it: the mean position (clip units) and
+ * rotation (radians) error of its pinned joints, and the mean distance of its effectors to their
+ * targets (clip units; 0 without effectors). Any pointer may be null. */
+int mib_last_reach_error(const mib_character* character, double* position, double* rotation,
+                         double* effector);
+
 /* Advances one frame. */
 int mib_step(mib_character* character);
 /* Frames left until the keyframe (0 when it was reached). */

@@ -2,6 +2,7 @@
 
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include "mib/authoring/style_names.h"
 #include "mib/core/rotation.h"
 #include "mib/offline/error.h"
+#include "mib/runtime/effector_ik.h"
 #include "mib/runtime/root_path.h"
 #include "mib/runtime/sequence_generator.h"
 
@@ -38,6 +40,89 @@ RootTransform placement_root(const Placement& place, const RootTransform& start)
     root.rotation = (start.rotation * root.rotation).normalized();
   }
   return root;
+}
+
+std::string joined(const Skeleton& skeleton, const std::vector<int>& joints) {
+  std::string list;
+  for (int j : joints) list += (list.empty() ? "" : ", ") + skeleton.joint(j).name;
+  return list.empty() ? std::string("none") : list;
+}
+
+// A key's pinned joints and effectors onto `key` (world, metres). Throws Error naming the key for
+// a joint the model does not have or cannot constrain, listing those it can.
+void resolve_constraints(const RuntimeModel& model, const KeySpec& spec,
+                         const RootTransform& start_root, const std::string& where, KeyPose* key) {
+  const Skeleton& skeleton = model.skeleton;
+  const std::vector<int> effectors = end_effector_joints(skeleton, model.profile);
+  const int root_bone = skeleton.find(model.profile.root_bone);
+  std::vector<int> pinnable = {root_bone};
+  pinnable.insert(pinnable.end(), effectors.begin(), effectors.end());
+  auto is_effector = [&](int j) {
+    return std::find(effectors.begin(), effectors.end(), j) != effectors.end();
+  };
+  if (spec.joints) {
+    if (key->pose.positions.empty()) {
+      throw Error(fmt::format("{}.joints: pins joints of the key's pose, but it has none", where));
+    }
+    key->partial = true;
+    for (const std::string& name : *spec.joints) {
+      const int j = skeleton.find(name);
+      if (j < 0) {
+        throw Error(fmt::format(
+            "{}.joints: no joint \"{}\" in the model's skeleton (the joints a key can pin: {})",
+            where, name, joined(skeleton, pinnable)));
+      }
+      if (j == root_bone) {
+        key->pin_root_bone = true;
+      } else if (is_effector(j)) {
+        EffectorTarget target;
+        target.joint = j;
+        target.position = key->pose.positions[static_cast<size_t>(j)];
+        target.match_rotation = true;
+        target.rotation = key->pose.rotations[static_cast<size_t>(j)];
+        key->effectors.push_back(target);
+      } else {
+        throw Error(fmt::format(
+            "{}.joints: \"{}\" cannot be pinned (the joints a key can pin: {}; the model fills in "
+            "the others)",
+            where, name, joined(skeleton, pinnable)));
+      }
+    }
+  }
+  const bool relative = spec.place && spec.place->relative;
+  for (const EffectorSpec& e : spec.effectors) {
+    const int j = skeleton.find(e.joint);
+    if (j < 0 || !is_effector(j)) {
+      throw Error(fmt::format("{}.effectors: {} (the model's end effectors: {})", where,
+                              j < 0
+                                  ? fmt::format("no joint \"{}\" in the model's skeleton", e.joint)
+                                  : fmt::format("\"{}\" is not an end effector", e.joint),
+                              joined(skeleton, effectors)));
+    }
+    EffectorTarget target;
+    target.joint = j;
+    target.position = Vec3(e.x, e.y, e.z);
+    if (relative) target.position = start_root.point_to_world(target.position);
+    key->effectors.push_back(target);
+  }
+}
+
+// "walk.bvh:30", "walk.bvh:30 [Hips, Foot_L] + Hand_R", "place + Hand_R".
+std::string key_label(const KeySpec& spec) {
+  std::string label;
+  if (spec.has_pose()) {
+    label = fmt::format("{}:{}{}", std::filesystem::path(spec.pose.clip).filename().string(),
+                        spec.pose.frame, spec.pose.mirror ? ":mirror" : "");
+    if (spec.joints) {
+      std::string list;
+      for (const std::string& j : *spec.joints) list += (list.empty() ? "" : ", ") + j;
+      label += " [" + list + "]";
+    }
+  } else {
+    label = "place";
+  }
+  for (const EffectorSpec& e : spec.effectors) label += " + " + e.joint;
+  return label;
 }
 
 std::shared_ptr<CatmullRomPath> world_path(const KeysFile& plan, const RootTransform& start_root) {
@@ -73,14 +158,27 @@ KeysGeneration generate_from_keys(const RuntimeModel& model, const KeysFile& pla
   const RootTransform start_root = context.roots.roots[static_cast<size_t>(start_frame)];
 
   std::vector<SequenceKey> keys;
+  std::vector<std::string> wheres;
   for (size_t k = 0; k < plan.keys.size(); ++k) {
     const KeySpec& spec = plan.keys[k];
-    const std::string where =
-        options.key_name.empty() ? fmt::format("{}keys[{}]", prefix, k) : options.key_name;
-    const int frame = clips->frame_of(spec.pose, where);
+    std::string where = options.key_name;
+    if (where.empty()) {
+      where = spec.line > 0 && !plan.path.empty()
+                  ? fmt::format("{}:{}: keys[{}]", plan.path, spec.line, k)
+                  : fmt::format("{}keys[{}]", prefix, k);
+    }
     SequenceKey key;
-    key.pose = key_pose_at_frame(clips->get(spec.pose, where).sequence, model.bone_joints, frame);
-    if (spec.place) re_root(placement_root(*spec.place, start_root), &key.pose);
+    if (spec.has_pose()) {
+      const int frame = clips->frame_of(spec.pose, where);
+      key.pose = key_pose_at_frame(clips->get(spec.pose, where).sequence, model.bone_joints, frame);
+      if (spec.place) re_root(placement_root(*spec.place, start_root), &key.pose);
+    } else {
+      // No pose: the controller takes its own pose at the segment's start, moved onto the place.
+      if (!spec.place) throw Error(fmt::format("{}: a key without a pose needs a place", where));
+      key.pose.partial = true;
+      key.pose.root = placement_root(*spec.place, start_root);
+    }
+    resolve_constraints(model, spec, start_root, where, &key.pose);
     key.frame = static_cast<int>(std::lround(spec.time_s * fps));
     const int previous = keys.empty() ? 0 : keys.back().frame;
     if (key.frame <= previous) {
@@ -89,6 +187,7 @@ KeysGeneration generate_from_keys(const RuntimeModel& model, const KeysFile& pla
     }
     key.style = resolve_style_weights(model, spec.style, where);
     keys.push_back(std::move(key));
+    wheres.push_back(where);
   }
 
   ControllerOptions controller_options;
@@ -107,6 +206,12 @@ KeysGeneration generate_from_keys(const RuntimeModel& model, const KeysFile& pla
   GeneratedSequence generated;
   std::string error;
   if (!generate_sequence(&controller, context, start_frame, keys, &generated, &error)) {
+    if (generated.failed_key >= 0) {
+      // The key's own name and line instead of the generator's "key N: ".
+      const std::string own = fmt::format("key {}: ", generated.failed_key + 1);
+      if (error.rfind(own, 0) == 0) error = error.substr(own.size());
+      throw Error(fmt::format("{}: {}", wheres[static_cast<size_t>(generated.failed_key)], error));
+    }
     throw Error(fmt::format("{}{}", prefix.empty() ? std::string("generate: ") : prefix, error));
   }
   KeysGeneration out;
@@ -135,11 +240,8 @@ KeysGeneration generate_from_keys(const RuntimeModel& model, const KeysFile& pla
                                                          : std::vector<float>());
   }
   for (size_t k = 0; k < keys.size(); ++k) {
-    const ClipFrameRef& ref = plan.keys[k].pose;
     out.key_frames.push_back(keys[k].frame + out.context_frames);
-    out.key_labels.push_back(fmt::format("key {}: {}:{}{}", k + 1,
-                                         std::filesystem::path(ref.clip).filename().string(),
-                                         ref.frame, ref.mirror ? ":mirror" : ""));
+    out.key_labels.push_back(fmt::format("key {}: {}", k + 1, key_label(plan.keys[k])));
   }
   return out;
 }

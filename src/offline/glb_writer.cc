@@ -308,17 +308,17 @@ void add_animation(const Clip& clip, double unit_scale, const std::string& stem,
 
 }  // namespace
 
-void write_glb(const Clip& clip, const std::string& path, const GlbWriteOptions& options) {
+std::string format_glb(const Clip& clip, const std::string& name, const GlbWriteOptions& options) {
   if (!(options.unit_scale > 0) || !std::isfinite(options.unit_scale)) {
-    throw Error(path + ": GLB unit scale must be a positive number, got " +
+    throw Error(name + ": GLB unit scale must be a positive number, got " +
                 std::to_string(options.unit_scale));
   }
   if (const std::string problem = clip.validate(); !problem.empty()) {
-    throw Error(path + ": cannot write an invalid clip: " + problem);
+    throw Error(name + ": cannot write an invalid clip: " + problem);
   }
   const Skeleton& skeleton = clip.skeleton;
   const int num_joints = skeleton.num_joints();
-  std::string stem = std::filesystem::path(path).stem().string();
+  std::string stem = std::filesystem::path(name).stem().string();
   if (stem.empty()) stem = "mib";
 
   tinygltf::Model model;
@@ -360,16 +360,20 @@ void write_glb(const Clip& clip, const std::string& path, const GlbWriteOptions&
 
   BufferBuilder buffers(&model);
   add_skin_and_mesh(skeleton, rest_positions, end_positions, stem, &buffers, &model);
-  add_animation(clip, options.unit_scale, stem, path, &buffers, &model);
+  add_animation(clip, options.unit_scale, stem, name, &buffers, &model);
   model.buffers[0].data.resize((model.buffers[0].data.size() + 3) / 4 * 4, 0);
 
   tinygltf::TinyGLTF writer;
   std::ostringstream stream;
   if (!writer.WriteGltfSceneToStream(&model, stream, /*prettyPrint=*/false,
                                      /*writeBinary=*/true)) {
-    throw Error(path + ": cannot encode the GLB");
+    throw Error(name + ": cannot encode the GLB");
   }
-  write_file_atomically(path, stream.str());
+  return stream.str();
+}
+
+void write_glb(const Clip& clip, const std::string& path, const GlbWriteOptions& options) {
+  write_file_atomically(path, format_glb(clip, path, options));
 }
 
 }  // namespace mib

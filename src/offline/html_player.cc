@@ -151,8 +151,8 @@ std::string script_safe_json(const nlohmann::json& value) {
 // included) is never searched for placeholders itself.
 std::string fill_template(std::string_view page, std::string_view title, std::string_view data) {
   std::string out;
-  out.reserve(page.size() + embedded::three_js().size() + embedded::player_js().size() +
-              data.size());
+  out.reserve(page.size() + embedded::three_js().size() + embedded::motion_view_js().size() +
+              embedded::player_js().size() + data.size());
   size_t at = 0;
   while (true) {
     const size_t begin = page.find("@MIB_", at);
@@ -169,6 +169,8 @@ std::string fill_template(std::string_view page, std::string_view title, std::st
       out.append(embedded::player_css());
     } else if (name == "MIB_PLAYER_JS") {
       out.append(embedded::player_js());
+    } else if (name == "MIB_MOTION_VIEW_JS") {
+      out.append(embedded::motion_view_js());
     } else if (name == "MIB_THREE_JS") {
       out.append(embedded::three_js());
     } else {
@@ -182,13 +184,18 @@ std::string fill_template(std::string_view page, std::string_view title, std::st
 
 }  // namespace
 
-std::string html_player_page(const HtmlAnimation& animation) {
+std::string html_player_data_json(const HtmlAnimation& animation) {
   bool with_end_sites = false;
   check_animation(animation, &with_end_sites);
-  const std::string title = animation.title.empty() ? std::string("mib motion") : animation.title;
   nlohmann::json data = player_data(animation, with_end_sites);
-  data["title"] = title;
-  return fill_template(embedded::player_html(), xml_escape(title), script_safe_json(data));
+  data["title"] = animation.title.empty() ? std::string("mib motion") : animation.title;
+  return script_safe_json(data);
+}
+
+std::string html_player_page(const HtmlAnimation& animation) {
+  const std::string title = animation.title.empty() ? std::string("mib motion") : animation.title;
+  return fill_template(embedded::player_html(), xml_escape(title),
+                       html_player_data_json(animation));
 }
 
 void write_html_player(const HtmlAnimation& animation, const std::string& path) {

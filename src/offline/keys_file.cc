@@ -1,5 +1,7 @@
 #include "mib/offline/keys_file.h"
 
+#include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
@@ -84,6 +86,55 @@ std::string resolve(const std::string& clip, const std::string& keys_path) {
   return (std::filesystem::path(keys_path).parent_path() / p).lexically_normal().string();
 }
 
+// The line (from 1) where each element of the top-level array `member` begins in `text` (valid
+// JSON): nlohmann keeps no positions, and a key's errors found later (against a model) should
+// still say where the key is.
+std::vector<int> array_element_lines(const std::string& text, const std::string& member) {
+  std::vector<int> lines;
+  int line = 1;
+  int depth = 0;
+  bool in_string = false;
+  size_t string_start = 0;
+  std::string last_key;  // the last string closed at depth 1 (a member name, or a value)
+  bool in_member = false;
+  bool expect_element = false;  // inside the member's array, before an element
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char ch = text[i];
+    if (ch == '\n') ++line;
+    if (in_string) {
+      if (ch == '\\') {
+        ++i;
+      } else if (ch == '"') {
+        in_string = false;
+        if (depth == 1) last_key = text.substr(string_start, i - string_start);
+      }
+      continue;
+    }
+    if (std::isspace(static_cast<unsigned char>(ch))) continue;
+    if (expect_element && ch != ']') {
+      lines.push_back(line);
+      expect_element = false;
+    }
+    if (ch == '"') {
+      in_string = true;
+      string_start = i + 1;
+    } else if (ch == '{' || ch == '[') {
+      if (depth == 1 && ch == '[' && last_key == member) {
+        in_member = true;
+        expect_element = true;
+      }
+      ++depth;
+    } else if (ch == '}' || ch == ']') {
+      --depth;
+      if (depth == 1) in_member = false;
+      expect_element = false;
+    } else if (ch == ',' && in_member && depth == 2) {
+      expect_element = true;
+    }
+  }
+  return lines;
+}
+
 ClipFrameRef parse_pose(const Checker& c, const json& j, const std::string& where,
                         const std::string& keys_path) {
   ClipFrameRef ref;
@@ -91,6 +142,59 @@ ClipFrameRef parse_pose(const Checker& c, const json& j, const std::string& wher
   ref.frame = c.frame(c.required(j, "frame", where), where + ".frame");
   if (j.contains("mirror")) ref.mirror = c.boolean(j["mirror"], where + ".mirror");
   return ref;
+}
+
+// A key's pose, pinned joints and effectors (after its placement is read).
+void parse_key_constraints(const Checker& c, const json& k, const std::string& where,
+                           const std::string& keys_path, KeySpec* key) {
+  if (k.contains("clip") || k.contains("frame") || k.contains("mirror")) {
+    key->pose = parse_pose(c, k, where, keys_path);
+  } else if (!key->place) {
+    c.fail(where,
+           "a key without \"clip\" and \"frame\" needs \"place\" (where the character is "
+           "at that time)");
+  }
+  if (k.contains("joints")) {
+    const json& joints = k["joints"];
+    if (!key->has_pose()) {
+      c.fail(where + ".joints",
+             "\"joints\" picks joints of the key's pose: give \"clip\" and \"frame\" too");
+    }
+    if (!joints.is_array()) c.expected(where + ".joints", "an array of joint names", joints);
+    std::vector<std::string> names;
+    for (size_t i = 0; i < joints.size(); ++i) {
+      const std::string at = where + ".joints[" + std::to_string(i) + "]";
+      std::string name = c.string(joints[i], at);
+      if (std::find(names.begin(), names.end(), name) != names.end()) {
+        c.fail(at, "joint \"" + name + "\" is listed twice");
+      }
+      names.push_back(std::move(name));
+    }
+    key->joints = std::move(names);
+  }
+  if (k.contains("effectors")) {
+    const json& effectors = k["effectors"];
+    if (!effectors.is_object()) {
+      c.expected(where + ".effectors", "an object of joint names to [x, y, z] in metres",
+                 effectors);
+    }
+    for (const auto& [name, value] : effectors.items()) {
+      const std::string at = where + ".effectors." + name;
+      if (!value.is_array() || value.size() != 3) c.expected(at, "[x, y, z] in metres", value);
+      EffectorSpec effector;
+      effector.joint = name;
+      effector.x = c.number(value[0], at + "[0]");
+      effector.y = c.number(value[1], at + "[1]");
+      effector.z = c.number(value[2], at + "[2]");
+      if (key->joints &&
+          std::find(key->joints->begin(), key->joints->end(), name) != key->joints->end()) {
+        c.fail(at, "\"" + name +
+                       "\" is also in \"joints\": a joint is pinned to the pose or to a point, not "
+                       "both");
+      }
+      key->effectors.push_back(std::move(effector));
+    }
+  }
 }
 
 }  // namespace
@@ -101,6 +205,13 @@ KeysFile parse_keys_file(const std::string& text, const std::string& path) {
     doc = json::parse(text);
   } catch (const json::parse_error& e) {
     throw json_syntax_error(text, path, e);
+  } catch (const json::exception& e) {
+    // A number too large for a double (1e999) is not a syntax error to nlohmann but is one here:
+    // every number must be finite.
+    std::string message = e.what();
+    const size_t bracket = message.find("] ");
+    if (bracket != std::string::npos) message = message.substr(bracket + 2);
+    throw Error(path + ": invalid JSON: " + message + " (numbers must be finite)");
   }
   const Checker c(path);
   c.object(doc, "the file", {"start", "keys", "path", "path_relative", "trajectory_control"});
@@ -113,46 +224,51 @@ KeysFile parse_keys_file(const std::string& text, const std::string& path) {
   const json& keys = c.required(doc, "keys", "the file");
   if (!keys.is_array() || keys.empty()) c.expected("keys", "a non-empty array of keys", keys);
   double previous = 0.0;
+  const std::vector<int> lines = array_element_lines(text, "keys");
   for (size_t i = 0; i < keys.size(); ++i) {
     const std::string where = "keys[" + std::to_string(i) + "]";
     const json& k = keys[i];
-    c.object(k, where, {"clip", "frame", "mirror", "time", "place", "style"});
     KeySpec key;
-    key.pose = parse_pose(c, k, where, path);
-    key.time_s = c.number(c.required(k, "time", where), where + ".time");
+    key.line = i < lines.size() ? lines[i] : 0;
+    // A key's errors name its line.
+    const Checker kc(key.line > 0 ? path + ":" + std::to_string(key.line) : path);
+    kc.object(k, where,
+              {"clip", "frame", "mirror", "time", "place", "style", "joints", "effectors"});
+    key.time_s = kc.number(kc.required(k, "time", where), where + ".time");
     if (!(key.time_s > previous)) {
-      c.fail(where + ".time", "expected a time after " +
-                                  (i == 0 ? std::string("the start (0 s)")
-                                          : "keys[" + std::to_string(i - 1) + "] (" +
-                                                std::to_string(previous) + " s)") +
-                                  ", got " + k["time"].dump());
+      kc.fail(where + ".time", "expected a time after " +
+                                   (i == 0 ? std::string("the start (0 s)")
+                                           : "keys[" + std::to_string(i - 1) + "] (" +
+                                                 std::to_string(previous) + " s)") +
+                                   ", got " + k["time"].dump());
     }
     previous = key.time_s;
     if (k.contains("place")) {
       const json& p = k["place"];
-      c.object(p, where + ".place", {"position", "facing", "relative"});
+      kc.object(p, where + ".place", {"position", "facing", "relative"});
       Placement place;
-      c.ground_point(c.required(p, "position", where + ".place"), where + ".place.position",
-                     &place.x, &place.z);
-      if (p.contains("facing")) place.facing_deg = c.number(p["facing"], where + ".place.facing");
+      kc.ground_point(kc.required(p, "position", where + ".place"), where + ".place.position",
+                      &place.x, &place.z);
+      if (p.contains("facing")) place.facing_deg = kc.number(p["facing"], where + ".place.facing");
       if (p.contains("relative"))
-        place.relative = c.boolean(p["relative"], where + ".place.relative");
+        place.relative = kc.boolean(p["relative"], where + ".place.relative");
       key.place = place;
     }
     if (k.contains("style")) {
       const json& s = k["style"];
       if (s.is_string()) {
-        key.style.emplace_back(c.string(s, where + ".style"), 1.0);
+        key.style.emplace_back(kc.string(s, where + ".style"), 1.0);
       } else if (s.is_object() && !s.empty()) {
         for (const auto& [name, weight] : s.items()) {
-          const double w = c.number(weight, where + ".style." + name);
-          if (w < 0.0) c.expected(where + ".style." + name, "a weight >= 0", weight);
+          const double w = kc.number(weight, where + ".style." + name);
+          if (w < 0.0) kc.expected(where + ".style." + name, "a weight >= 0", weight);
           key.style.emplace_back(name, w);
         }
       } else {
-        c.expected(where + ".style", "a style name or an object of style weights", s);
+        kc.expected(where + ".style", "a style name or an object of style weights", s);
       }
     }
+    parse_key_constraints(kc, k, where, path, &key);
     file.keys.push_back(std::move(key));
   }
 

@@ -1,4 +1,5 @@
 // The C API (mib/mib.h) over the C++ runtime.
+#include <algorithm>
 #include <exception>
 #include <memory>
 #include <string>
@@ -51,6 +52,68 @@ bool finite(const float* values, long count) {
     if (!(values[i] - values[i] == 0.0f)) return false;
   }
   return true;
+}
+
+// mib_set_target and mib_set_partial_target: `pinned` null for a full key.
+int set_target(const char* what, mib_character* character, const float* rotations,
+               const float* translations, const int* pinned, int pinned_count, int frames_ahead,
+               const float* style) {
+  const std::string name = what;
+  if (!character || !rotations || !translations) {
+    return fail(MIB_ERROR_ARGUMENT, name + ": null argument");
+  }
+  if (!character->started) return fail(MIB_ERROR_STATE, name + ": call mib_start first");
+  const long joints = character->model.skeleton.num_joints();
+  if (!finite(rotations, joints * 4) || !finite(translations, joints * 3)) {
+    return fail(MIB_ERROR_ARGUMENT, name + ": the pose is not finite");
+  }
+  try {
+    // Two identical frames: a target at rest, whose velocities are zero.
+    std::vector<float> two_rotations(rotations, rotations + joints * 4);
+    two_rotations.insert(two_rotations.end(), rotations, rotations + joints * 4);
+    std::vector<float> two_translations(translations, translations + joints * 3);
+    two_translations.insert(two_translations.end(), translations, translations + joints * 3);
+    const mib::Clip clip =
+        make_clip(character->model, two_rotations.data(), two_translations.data(), 2);
+    mib::MotionSequence sequence;
+    std::string error;
+    if (!mib::build_motion_sequence(clip, character->model.profile, {}, &sequence, &error)) {
+      return fail(MIB_ERROR_ARGUMENT, "mib_set_target: " + error);
+    }
+    mib::KeyPose key = mib::key_pose_at_frame(sequence, character->model.bone_joints, 0);
+    if (pinned_count > 0 || pinned) {
+      key.partial = true;
+      const mib::InBetweeningController& c = *character->controller;
+      const int root_bone = character->model.skeleton.find(character->model.profile.root_bone);
+      for (int i = 0; i < pinned_count; ++i) {
+        const int j = pinned[i];
+        if (j == root_bone) {
+          key.pin_root_bone = true;
+        } else if (j >= 0 && j < joints && c.effector_solver().is_effector(j)) {
+          mib::EffectorTarget target;
+          target.joint = j;
+          target.position = key.pose.positions[static_cast<size_t>(j)];
+          target.match_rotation = true;
+          target.rotation = key.pose.rotations[static_cast<size_t>(j)];
+          key.effectors.push_back(target);
+        } else {
+          return fail(MIB_ERROR_ARGUMENT,
+                      name + ": joint " + std::to_string(j) +
+                          " cannot be pinned (the root bone and the end effectors can: " +
+                          character->model.profile.root_bone + ", " + c.effector_solver().names() +
+                          ")");
+        }
+      }
+    }
+    std::vector<float> weights;
+    if (style) weights.assign(style, style + mib_style_count(character));
+    if (!character->controller->set_target(key, frames_ahead, weights, &error)) {
+      return fail(MIB_ERROR_ARGUMENT, name + ": " + error);
+    }
+    return MIB_OK;
+  } catch (const std::exception& e) {
+    return fail(MIB_ERROR_ARGUMENT, name + ": " + e.what());
+  }
 }
 
 }  // namespace
@@ -152,37 +215,66 @@ int mib_start(mib_character* character, const float* rotations, const float* tra
 
 int mib_set_target(mib_character* character, const float* rotations, const float* translations,
                    int frames_ahead, const float* style) {
-  if (!character || !rotations || !translations) {
-    return fail(MIB_ERROR_ARGUMENT, "mib_set_target: null argument");
+  return set_target("mib_set_target", character, rotations, translations, nullptr, 0, frames_ahead,
+                    style);
+}
+
+int mib_effector_count(const mib_character* character) {
+  return character ? static_cast<int>(character->controller->end_effectors().size()) : 0;
+}
+
+int mib_effector_joint(const mib_character* character, int index) {
+  if (!character || index < 0 || index >= mib_effector_count(character)) return -1;
+  return character->controller->end_effectors()[static_cast<size_t>(index)];
+}
+
+int mib_set_partial_target(mib_character* character, const float* rotations,
+                           const float* translations, const int* pinned_joints, int pinned_count,
+                           int frames_ahead, const float* style) {
+  if (pinned_count < 0 || (pinned_count > 0 && !pinned_joints)) {
+    return fail(MIB_ERROR_ARGUMENT,
+                "mib_set_partial_target: pinned_count < 0, or pinned_joints null with a count");
   }
-  if (!character->started) return fail(MIB_ERROR_STATE, "mib_set_target: call mib_start first");
-  const long joints = character->model.skeleton.num_joints();
-  if (!finite(rotations, joints * 4) || !finite(translations, joints * 3)) {
-    return fail(MIB_ERROR_ARGUMENT, "mib_set_target: the pose is not finite");
+  static const int kNone = -1;
+  return set_target("mib_set_partial_target", character, rotations, translations,
+                    pinned_joints ? pinned_joints : &kNone, pinned_count, frames_ahead, style);
+}
+
+int mib_set_effector_target(mib_character* character, int joint, const float* position) {
+  if (!character || !position) {
+    return fail(MIB_ERROR_ARGUMENT, "mib_set_effector_target: null argument");
+  }
+  if (!finite(position, 3)) {
+    return fail(MIB_ERROR_ARGUMENT, "mib_set_effector_target: the position is not finite");
+  }
+  if (!character->controller->has_target()) {
+    return fail(MIB_ERROR_STATE,
+                "mib_set_effector_target: no keyframe ahead (call mib_set_target first)");
   }
   try {
-    // Two identical frames: a target at rest, whose velocities are zero.
-    std::vector<float> two_rotations(rotations, rotations + joints * 4);
-    two_rotations.insert(two_rotations.end(), rotations, rotations + joints * 4);
-    std::vector<float> two_translations(translations, translations + joints * 3);
-    two_translations.insert(two_translations.end(), translations, translations + joints * 3);
-    const mib::Clip clip =
-        make_clip(character->model, two_rotations.data(), two_translations.data(), 2);
-    mib::MotionSequence sequence;
+    mib::EffectorTarget target;
+    target.joint = joint;
+    target.position =
+        mib::Vec3(position[0], position[1], position[2]) * character->model.profile.unit_scale;
     std::string error;
-    if (!mib::build_motion_sequence(clip, character->model.profile, {}, &sequence, &error)) {
-      return fail(MIB_ERROR_ARGUMENT, "mib_set_target: " + error);
-    }
-    const mib::KeyPose key = mib::key_pose_at_frame(sequence, character->model.bone_joints, 0);
-    std::vector<float> weights;
-    if (style) weights.assign(style, style + mib_style_count(character));
-    if (!character->controller->set_target(key, frames_ahead, weights, &error)) {
-      return fail(MIB_ERROR_ARGUMENT, "mib_set_target: " + error);
+    if (!character->controller->set_effector(target, &error)) {
+      return fail(MIB_ERROR_ARGUMENT, "mib_set_effector_target: " + error);
     }
     return MIB_OK;
   } catch (const std::exception& e) {
-    return fail(MIB_ERROR_ARGUMENT, std::string("mib_set_target: ") + e.what());
+    return fail(MIB_ERROR_ARGUMENT, std::string("mib_set_effector_target: ") + e.what());
   }
+}
+
+int mib_last_reach_error(const mib_character* character, double* position, double* rotation,
+                         double* effector) {
+  if (!character) return fail(MIB_ERROR_ARGUMENT, "mib_last_reach_error: null character");
+  const mib::ReachError& r = character->controller->last_reach_error();
+  const double unit = character->model.profile.unit_scale;
+  if (position) *position = r.position_m / unit;
+  if (rotation) *rotation = r.rotation_rad;
+  if (effector) *effector = r.effector_m / unit;
+  return MIB_OK;
 }
 
 int mib_step(mib_character* character) {

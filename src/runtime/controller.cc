@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "mib/core/character_root.h"
 #include "mib/core/clip_ops.h"
@@ -32,6 +33,11 @@ Vec3 slerp_direction(const Vec3& a, const Vec3& b, double t) {
 Quat yaw_rotation(const Vec3& direction, const Quat& fallback) {
   if (direction.x() * direction.x() + direction.z() * direction.z() < 1e-12) return fallback;
   return quat_from_yaw(std::atan2(direction.x(), direction.z()));
+}
+
+double smoothstep(double x) {
+  const double t = std::clamp(x, 0.0, 1.0);
+  return t * t * (3.0 - 2.0 * t);
 }
 
 // The reference's contact smoothing: a symmetric cubic ease around 0.5.
@@ -76,7 +82,18 @@ InBetweeningController::InBetweeningController(const RuntimeModel& model, Contro
   std::string error;
   resolve_contact_sensors(model.profile, skeleton_, &sensors_, &error);
   assembler_ = PoseAssembler(skeleton_, model.bone_joints);
-  feet_ = FootLocker(skeleton_, sensors_, std::max(root_joint_, 0), &assembler_);
+  feet_ = FootLocker(skeleton_, model.profile, sensors_, &assembler_);
+  feet_.max_hip_drop = options_.max_hip_drop;
+  effectors_ = EffectorSolver(skeleton_, model.profile, &assembler_);
+  in_body_.assign(static_cast<size_t>(skeleton_.num_joints()), 0);
+  if (root_joint_ >= 0) {
+    in_body_[static_cast<size_t>(root_joint_)] = 1;
+    for (int j = root_joint_ + 1; j < skeleton_.num_joints(); ++j) {
+      const int parent = skeleton_.joint(j).parent;
+      if (parent >= 0 && in_body_[static_cast<size_t>(parent)])
+        in_body_[static_cast<size_t>(j)] = 1;
+    }
+  }
 
   const FeatureDims& d = model.dims;
   series_ = ControlSeries(d, model.profile.frame_rate);
@@ -87,6 +104,7 @@ InBetweeningController::InBetweeningController(const RuntimeModel& model, Contro
   goal_keys_.resize(kFutureKeys);
   key_styles_.assign(static_cast<size_t>(kPhaseUpdateKeys * d.styles), 0.0f);
   contact_values_.assign(static_cast<size_t>(d.contacts), 0.0f);
+  release_.assign(static_cast<size_t>(d.contacts), 1);
   phase_updates_.resize(static_cast<size_t>(kPhaseUpdateKeys * d.phase_channels));
   segment_style_.assign(static_cast<size_t>(d.styles), 0.0f);
   current_.resize(d);
@@ -202,16 +220,98 @@ bool InBetweeningController::start(const MotionSequence& context, int frame, std
   return true;
 }
 
+bool InBetweeningController::prepare_key(KeyPose* key, std::string* error) const {
+  if (!key->root.position.allFinite() || !key->root.rotation.coeffs().allFinite()) {
+    *error = "the keyframe's root is not finite";
+    return false;
+  }
+  if (key->partial && key->pose.positions.empty() && key->pose.rotations.empty()) {
+    // No reference pose: the character's own pose now, turned and moved onto the key's root.
+    const Quat turn = (key->root.rotation * root_.rotation.conjugate()).normalized();
+    key->pose = state_pose_;
+    for (size_t j = 0; j < key->pose.positions.size(); ++j) {
+      key->pose.positions[j] =
+          turn * (state_pose_.positions[j] - root_.position) + key->root.position;
+      key->pose.rotations[j] = (turn * state_pose_.rotations[j]).normalized();
+    }
+    key->velocities.clear();
+  }
+  if (key->pose.positions.size() != static_cast<size_t>(skeleton_.num_joints()) ||
+      key->pose.rotations.size() != static_cast<size_t>(skeleton_.num_joints())) {
+    *error = "the keyframe pose has " + std::to_string(key->pose.positions.size()) +
+             " joints, the model's skeleton " + std::to_string(skeleton_.num_joints());
+    return false;
+  }
+  if (!key->partial && key->pin_root_bone) {
+    *error = "pin_root_bone is for partial keys (a full key pins every bone)";
+    return false;
+  }
+  if (!effectors_.check(key->effectors, error)) return false;
+  if (key->velocities.size() != bones_.size()) key->velocities.assign(bones_.size(), Vec3::Zero());
+  // The effectors solved into the key pose: the network's target agrees with them, and a full key
+  // (met exactly at its frame) meets them too. Limbs do not overlap (check()), so each limb's top
+  // stays where the pose has it while the others are solved.
+  for (const EffectorTarget& e : key->effectors) {
+    // A joint pinned where the pose has it is met, however straight its limb (the solver keeps a
+    // limb at most 99.9% stretched, so it is then met to that at the key).
+    const size_t j = static_cast<size_t>(e.joint);
+    if ((key->pose.positions[j] - e.position).squaredNorm() < 1e-18) {
+      if (e.match_rotation && quat_angle_between(key->pose.rotations[j], e.rotation) > 1e-9) {
+        effectors_.solve(e, 1.0, key->root.forward(), &key->pose);
+      }
+      continue;
+    }
+    const double short_by = effectors_.shortfall(e, key->pose);
+    if (short_by > 1e-4) {
+      const int top = effectors_.limb_top(e.joint);
+      char metres[32];
+      std::snprintf(metres, sizeof(metres), "%.3f", short_by);
+      *error = "effector " + skeleton_.joint(e.joint).name + " cannot reach its target: " + metres +
+               " m out of the reach of its limb (from " + skeleton_.joint(top).name +
+               ") in the key pose";
+      return false;
+    }
+    effectors_.solve(e, 1.0, key->root.forward(), &key->pose);
+  }
+  return true;
+}
+
+void InBetweeningController::choose_released_feet() {
+  // Locked feet unlock toward a key whose feet will be moved onto it: every foot of a full key or
+  // of one whose root bone is pinned (the body is carried there), else only feet with a target.
+  for (size_t c = 0; c < release_.size(); ++c) {
+    bool release = !key_.partial || key_.pin_root_bone;
+    for (const EffectorTarget& e : key_.effectors) {
+      release = release || (c < sensors_.size() && sensors_[c].joint == e.joint);
+    }
+    release_[c] = release ? 1 : 0;
+  }
+}
+
+bool InBetweeningController::set_effector(const EffectorTarget& target, std::string* error) {
+  if (!has_target()) {
+    *error = "no keyframe ahead to constrain (set a target first)";
+    return false;
+  }
+  KeyPose key = key_;
+  auto same = std::find_if(key.effectors.begin(), key.effectors.end(),
+                           [&](const EffectorTarget& e) { return e.joint == target.joint; });
+  if (same != key.effectors.end()) {
+    *same = target;
+  } else {
+    key.effectors.push_back(target);
+  }
+  if (!prepare_key(&key, error)) return false;
+  key_ = std::move(key);
+  set_target_state(key_);
+  choose_released_feet();
+  return true;
+}
+
 bool InBetweeningController::set_target(const KeyPose& key, int frames,
                                         std::span<const float> style, std::string* error) {
   if (frames < 1) {
     *error = "a keyframe must lie at least one frame ahead, got " + std::to_string(frames);
-    return false;
-  }
-  if (key.pose.positions.size() != static_cast<size_t>(skeleton_.num_joints()) ||
-      key.pose.rotations.size() != static_cast<size_t>(skeleton_.num_joints())) {
-    *error = "the keyframe pose has " + std::to_string(key.pose.positions.size()) +
-             " joints, the model's skeleton " + std::to_string(skeleton_.num_joints());
     return false;
   }
   if (!style.empty() && style.size() != segment_style_.size()) {
@@ -219,9 +319,11 @@ bool InBetweeningController::set_target(const KeyPose& key, int frames,
              std::to_string(segment_style_.size());
     return false;
   }
-  key_ = key;
-  if (key_.velocities.size() != bones_.size()) key_.velocities.assign(bones_.size(), Vec3::Zero());
+  KeyPose prepared = key;
+  if (!prepare_key(&prepared, error)) return false;
+  key_ = std::move(prepared);
   set_target_state(key_);
+  choose_released_feet();
   segment_start_ = frame_;
   target_frame_ = frame_ + frames;
   // The automatic path: from where the character is and how it moves to the key's root. A key
@@ -425,7 +527,7 @@ void InBetweeningController::finish_step(const Eigen::VectorXf& output) {
     const double release =
         options_.foot_release > 0.0 ? std::clamp(left / options_.foot_release, 0.0, 1.0) : 1.0;
     for (size_t c = 0; c < contact_values_.size(); ++c) {
-      contact_values_[c] = contacts[c] * static_cast<float>(release);
+      contact_values_[c] = contacts[c] * (release_[c] ? static_cast<float>(release) : 1.0f);
     }
     feet_.apply(contact_values_, &state_pose_);
   }
@@ -438,36 +540,134 @@ void InBetweeningController::finish_step(const Eigen::VectorXf& output) {
   }
 
   if (frame_ == target_frame_) {
-    ReachError error;
-    for (size_t b = 0; b < bones_.size(); ++b) {
-      const size_t j = static_cast<size_t>(model_->bone_joints[b]);
-      error.position_m += (state_pose_.positions[j] - key_.pose.positions[j]).norm();
-      error.rotation_rad += quat_angle_between(state_pose_.rotations[j], key_.pose.rotations[j]);
+    reach_error_ = measure_reach(state_pose_);
+    if (!key_.partial) {
+      // Arrive: the state becomes the keyframe (the network's velocities are kept where the key
+      // has none).
+      for (size_t b = 0; b < bones_.size(); ++b) {
+        const size_t j = static_cast<size_t>(model_->bone_joints[b]);
+        state_pose_.positions[j] = key_.pose.positions[j];
+        state_pose_.rotations[j] = key_.pose.rotations[j];
+        bones_[b].position = key_.pose.positions[j];
+        bones_[b].forward = key_.pose.rotations[j] * Vec3::UnitZ();
+        bones_[b].up = key_.pose.rotations[j] * Vec3::UnitY();
+        if (key_.velocities[b].squaredNorm() > 0.0) bones_[b].velocity = key_.velocities[b];
+      }
+      root_ = key_.root;
+      series_.root(series_.pivot()) = key_.root;
+    } else {
+      // Arrive at a partial key: the state is corrected onto its constraints; the free joints and
+      // the velocities stay the network's.
+      constrain(1.0, &state_pose_);
+      for (size_t b = 0; b < bones_.size(); ++b) {
+        const size_t j = static_cast<size_t>(model_->bone_joints[b]);
+        bones_[b].position = state_pose_.positions[j];
+        bones_[b].forward = state_pose_.rotations[j] * Vec3::UnitZ();
+        bones_[b].up = state_pose_.rotations[j] * Vec3::UnitY();
+      }
+      if (key_.pin_root_bone) {
+        root_ = key_.root;
+        series_.root(series_.pivot()) = key_.root;
+      }
     }
-    error.position_m /= static_cast<double>(bones_.size());
-    error.rotation_rad /= static_cast<double>(bones_.size());
-    reach_error_ = error;
-    // Arrive: the state becomes the keyframe (the network's velocities are kept where the key
-    // has none).
-    for (size_t b = 0; b < bones_.size(); ++b) {
-      const size_t j = static_cast<size_t>(model_->bone_joints[b]);
-      state_pose_.positions[j] = key_.pose.positions[j];
-      state_pose_.rotations[j] = key_.pose.rotations[j];
-      bones_[b].position = key_.pose.positions[j];
-      bones_[b].forward = key_.pose.rotations[j] * Vec3::UnitZ();
-      bones_[b].up = key_.pose.rotations[j] * Vec3::UnitY();
-      if (key_.velocities[b].squaredNorm() > 0.0) bones_[b].velocity = key_.velocities[b];
+    double residual = 0.0;
+    for (const EffectorTarget& e : key_.effectors) {
+      residual = std::max(
+          residual, (state_pose_.positions[static_cast<size_t>(e.joint)] - e.position).norm());
     }
-    root_ = key_.root;
-    series_.root(series_.pivot()) = key_.root;
+    if (key_.partial && key_.pin_root_bone) {
+      const size_t r = static_cast<size_t>(root_joint_);
+      residual = std::max(residual, (state_pose_.positions[r] - key_.pose.positions[r]).norm());
+    }
+    reach_error_.residual_m = residual;
     feet_.reset(state_pose_);
   }
   compose_output();
 }
 
+ReachError InBetweeningController::measure_reach(const GlobalPose& pose) const {
+  ReachError error;
+  auto add_pinned = [&](size_t j) {
+    error.position_m += (pose.positions[j] - key_.pose.positions[j]).norm();
+    error.rotation_rad += quat_angle_between(pose.rotations[j], key_.pose.rotations[j]);
+    ++error.pinned;
+  };
+  if (!key_.partial) {
+    for (int j : model_->bone_joints) add_pinned(static_cast<size_t>(j));
+  } else {
+    if (key_.pin_root_bone) add_pinned(static_cast<size_t>(root_joint_));
+    for (const EffectorTarget& e : key_.effectors) {
+      if (e.match_rotation) add_pinned(static_cast<size_t>(e.joint));
+    }
+  }
+  if (error.pinned > 0) {
+    error.position_m /= error.pinned;
+    error.rotation_rad /= error.pinned;
+  }
+  for (const EffectorTarget& e : key_.effectors) {
+    const double d = (pose.positions[static_cast<size_t>(e.joint)] - e.position).norm();
+    error.effector_m += d;
+    error.effector_max_m = std::max(error.effector_max_m, d);
+    ++error.effectors;
+  }
+  if (error.effectors > 0) error.effector_m /= error.effectors;
+  return error;
+}
+
+void InBetweeningController::constrain(double weight, GlobalPose* pose) const {
+  const double w = std::clamp(weight, 0.0, 1.0);
+  const size_t r = static_cast<size_t>(root_joint_);
+  const int n = skeleton_.num_joints();
+  if (key_.pin_root_bone) {
+    // The body is carried with the root bone: every joint below it turns and moves with it.
+    const Quat full = (key_.pose.rotations[r] * pose->rotations[r].conjugate()).normalized();
+    const Quat turn = Quat::Identity().slerp(w, full).normalized();
+    for (int j = root_joint_; j < n; ++j) {
+      if (!in_body_[static_cast<size_t>(j)]) continue;
+      pose->rotations[static_cast<size_t>(j)] =
+          (turn * pose->rotations[static_cast<size_t>(j)]).normalized();
+    }
+    pose->positions[r] = lerp(pose->positions[r], key_.pose.positions[r], w);
+    assembler_.update_descendants(root_joint_, pose);
+  } else if (!key_.effectors.empty()) {
+    // A free body moves (without turning) by the least that brings every effector within reach of
+    // its limb: the network's body may arrive a little off the key's, and a limb cannot make up
+    // for that alone. Conflicting limbs (a hand pulling away from pinned feet) share the shift.
+    Vec3 shift = Vec3::Zero();
+    for (int pass = 0; pass < 3; ++pass) {
+      Vec3 step = Vec3::Zero();
+      int pulling = 0;
+      for (const EffectorTarget& e : key_.effectors) {
+        EffectorTarget moved = e;
+        moved.position -= shift;
+        Vec3 direction;
+        const double short_by = effectors_.shortfall(moved, *pose, &direction);
+        if (short_by <= 0.0) continue;
+        step += (short_by + 1e-4) * direction;
+        ++pulling;
+      }
+      if (pulling == 0) break;
+      shift += step / pulling;
+    }
+    if (shift.squaredNorm() > 0.0) {
+      pose->positions[r] += w * shift;
+      assembler_.update_descendants(root_joint_, pose);
+    }
+  }
+  const Vec3 forward = key_.root.forward();
+  for (const EffectorTarget& e : key_.effectors) effectors_.solve(e, w, forward, pose);
+}
+
 void InBetweeningController::compose_output() {
   output_pose_ = state_pose_;
   const double duration = target_frame_ - segment_start_;
+  if (key_.partial) {
+    const double window = options_.effector_blend_in * duration;
+    const double left = target_frame_ - frame_;
+    if (window <= 0.0 || left >= window || left <= 0.0) return;
+    constrain(smoothstep(1.0 - left / window), &output_pose_);
+    return;
+  }
   const double window = options_.blend_in * duration;
   const double left = target_frame_ - frame_;
   if (window <= 0.0 || left >= window || left <= 0.0) return;

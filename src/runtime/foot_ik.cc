@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 namespace mib {
 namespace {
@@ -56,20 +55,30 @@ Vec3 solve_two_bone(const Vec3& hip_position, const Vec3& knee_position, const V
   return new_knee + (hip_turn * bend_knee) * (c - b);
 }
 
-FootLocker::FootLocker(const Skeleton& skeleton, const std::vector<ContactSensor>& sensors,
-                       int root_joint, const PoseAssembler* assembler)
-    : skeleton_(&skeleton), assembler_(assembler), sensors_(sensors) {
-  const GlobalPose rest = forward_kinematics(skeleton, rest_pose(skeleton));
-  double lowest = std::numeric_limits<double>::infinity();
-  for (int j = 0; j < skeleton.num_joints(); ++j) {
-    lowest = std::min(lowest, rest.positions[static_cast<size_t>(j)].y());
-    lowest = std::min(lowest, end_site_position(skeleton, rest, j).y());
+bool is_foot_joint(const Skeleton& skeleton, const SkeletonProfile& profile, int joint) {
+  if (joint < 0 || joint >= skeleton.num_joints() || joint == skeleton.find(profile.root_bone)) {
+    return false;
   }
-  const double root_height = rest.positions[static_cast<size_t>(root_joint)].y() - lowest;
+  if (profile.facing == FacingMethod::kNeckHips) return true;
+  for (const std::string* hip : {&profile.left_hip, &profile.right_hip}) {
+    const int h = skeleton.find(*hip);
+    if (h < 0) continue;
+    for (int j = skeleton.joint(joint).parent; j >= 0; j = skeleton.joint(j).parent) {
+      if (j == h) return true;
+    }
+  }
+  return false;
+}
+
+FootLocker::FootLocker(const Skeleton& skeleton, const SkeletonProfile& profile,
+                       const std::vector<ContactSensor>& sensors, const PoseAssembler* assembler)
+    : skeleton_(&skeleton),
+      assembler_(assembler),
+      sensors_(sensors),
+      root_(skeleton.find(profile.root_bone)) {
   for (size_t s = 0; s < sensors.size(); ++s) {
     const int joint = sensors[s].joint;
-    const double height = contact_sensor_position(skeleton, rest, sensors[s]).y() - lowest;
-    if (joint <= 0 || height > 0.25 * root_height) continue;
+    if (!is_foot_joint(skeleton, profile, joint)) continue;
     const int knee = skeleton.joint(joint).parent;
     const int hip = knee >= 0 ? skeleton.joint(knee).parent : -1;
     if (knee < 0 || hip < 0) continue;
@@ -91,9 +100,14 @@ Vec3 FootLocker::sensor_position(const GlobalPose& pose, int foot) const {
 void FootLocker::reset(const GlobalPose& pose) {
   for (int i = 0; i < num_feet(); ++i)
     feet_[static_cast<size_t>(i)].target = sensor_position(pose, i);
+  hip_drop_ = 0.0;
 }
 
 void FootLocker::apply(std::span<const float> contacts, GlobalPose* pose) {
+  // How far the body must come down for every locked leg to reach its target: for a hip at h and
+  // a target t, the drop d with |t - (h - d y)| = the leg's reach.
+  double needed = 0.0;
+  double longest = 0.0;
   for (int i = 0; i < num_feet(); ++i) {
     Foot& foot = feet_[static_cast<size_t>(i)];
     const Vec3 now = sensor_position(*pose, i);
@@ -101,7 +115,28 @@ void FootLocker::apply(std::span<const float> contacts, GlobalPose* pose) {
         std::clamp(static_cast<double>(contacts[static_cast<size_t>(foot.sensor)]), 0.0, 1.0);
     foot.target = foot.target + (1.0 - c) * (now - foot.target);
     if ((foot.target - now).norm() > max_stretch * foot.leg_length) foot.target = now;
+    longest = std::max(longest, foot.leg_length);
     if ((foot.target - now).squaredNorm() < 1e-10) continue;
+    const Vec3 joint_target =
+        foot.target - (now - pose->positions[static_cast<size_t>(foot.joint)]);
+    const Vec3 v = joint_target - pose->positions[static_cast<size_t>(foot.hip)];
+    const double reach = 0.998 * (skeleton_->joint(foot.knee).offset.norm() +
+                                  skeleton_->joint(foot.joint).offset.norm());
+    if (v.squaredNorm() <= reach * reach || v.y() >= 0.0) continue;
+    const double across = v.x() * v.x() + v.z() * v.z();
+    needed = std::max(needed,
+                      across < reach * reach ? -v.y() - std::sqrt(reach * reach - across) : -v.y());
+  }
+  // Down at once (a dragged foot is worse than a sudden dip of a few millimetres), up gently.
+  hip_drop_ = needed >= hip_drop_ ? needed : hip_drop_ + 0.25 * (needed - hip_drop_);
+  hip_drop_ = std::min(hip_drop_, max_hip_drop * longest);
+  if (hip_drop_ > 1e-6 && root_ >= 0) {
+    pose->positions[static_cast<size_t>(root_)].y() -= hip_drop_;
+    assembler_->update_descendants(root_, pose);
+  }
+  for (int i = 0; i < num_feet(); ++i) {
+    const Foot& foot = feet_[static_cast<size_t>(i)];
+    if ((foot.target - sensor_position(*pose, i)).squaredNorm() < 1e-10) continue;
     solve(foot, foot.target, pose);
   }
 }

@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include "matvec16.h"
+#include "matvec8.h"
 #include "mib/runtime/float16.h"
 
 #if defined(__x86_64__)
@@ -59,6 +60,24 @@ void portable_kernel(const void* w, int rows, int cols, const float* x, int ldx,
   for (; r < rows; ++r) {
     const float* tile = portable_tile<T, kWiden>(w, r, 1, cols, scratch);
     portable_rows(tile, 1, cols, x, ldx, n, y + r, ldy);
+  }
+}
+
+// One int8 output: the row's scale times the exact integer dot product.
+inline float int8_output(float scale, int32_t sum) {
+  return static_cast<float>(static_cast<double>(scale) * static_cast<double>(sum));
+}
+
+void portable_kernel8(const int8_t* w, const float* scales, int rows, int cols, const int16_t* x,
+                      int ldx, int n, float* y, int ldy, int16_t* /*scratch*/) {
+  for (int r = 0; r < rows; ++r) {
+    const int8_t* row = w + static_cast<long>(r) * cols;
+    for (int j = 0; j < n; ++j) {
+      const int16_t* column = x + static_cast<long>(j) * ldx;
+      int32_t sum = 0;
+      for (int c = 0; c < cols; ++c) sum += static_cast<int32_t>(row[c]) * column[c];
+      y[static_cast<long>(j) * ldy + r] = int8_output(scales[r], sum);
+    }
   }
 }
 
@@ -170,6 +189,165 @@ MIB_AVX2 void avx2_kernel(const void* w, int rows, int cols, const float* x, int
   }
 }
 
+// ---- int8: tiles of 16-bit codes times 16-bit activations, multiply-added in pairs into int32.
+
+MIB_AVX2 inline int32_t horizontal_sum_i32(__m256i v) {
+  __m128i s = _mm_add_epi32(_mm256_castsi256_si128(v), _mm256_extracti128_si256(v, 1));
+  s = _mm_add_epi32(s, _mm_shuffle_epi32(s, 0x4e));
+  s = _mm_add_epi32(s, _mm_shuffle_epi32(s, 0xb1));
+  return _mm_cvtsi128_si32(s);
+}
+
+// `rows` rows of codes from row `first`, each widened to `stride` 16-bit values (a multiple of
+// 16; past cols they come from the next row or the padding and meet zero activations).
+MIB_AVX2 void avx2_tile8(const int8_t* w, int first, int rows, int cols, int stride,
+                         int16_t* tile) {
+  for (int i = 0; i < rows; ++i) {
+    const int8_t* row = w + static_cast<long>(first + i) * cols;
+    int16_t* out = tile + static_cast<long>(i) * stride;
+    for (int c = 0; c < stride; c += 16) {
+      _mm256_storeu_si256(
+          reinterpret_cast<__m256i*>(out + c),
+          _mm256_cvtepi8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(row + c))));
+    }
+  }
+}
+
+// R rows x C columns of int8 dot products over `steps` groups of 16 values.
+template <int R, int C>
+MIB_AVX2 inline void avx2_block8(const int16_t* tile, int stride, int steps, const float* scales,
+                                 const int16_t* x, int ldx, float* y, int ldy) {
+  __m256i acc[R][C];
+  for (int i = 0; i < R; ++i) {
+    for (int j = 0; j < C; ++j) acc[i][j] = _mm256_setzero_si256();
+  }
+  for (int s = 0; s < steps; ++s) {
+    __m256i xv[C];
+    for (int j = 0; j < C; ++j) {
+      xv[j] = _mm256_loadu_si256(
+          reinterpret_cast<const __m256i*>(x + static_cast<long>(j) * ldx + 16 * s));
+    }
+    for (int i = 0; i < R; ++i) {
+      const __m256i wv = _mm256_loadu_si256(
+          reinterpret_cast<const __m256i*>(tile + static_cast<long>(i) * stride + 16 * s));
+      for (int j = 0; j < C; ++j)
+        acc[i][j] = _mm256_add_epi32(acc[i][j], _mm256_madd_epi16(wv, xv[j]));
+    }
+  }
+  for (int i = 0; i < R; ++i) {
+    for (int j = 0; j < C; ++j) {
+      y[static_cast<long>(j) * ldy + i] = int8_output(scales[i], horizontal_sum_i32(acc[i][j]));
+    }
+  }
+}
+
+template <int R>
+MIB_AVX2 void avx2_rows8(const int16_t* tile, int stride, int steps, const float* scales,
+                         const int16_t* x, int ldx, int n, float* y, int ldy) {
+  constexpr int kColumns = 3;
+  int j = 0;
+  for (; j + kColumns <= n; j += kColumns) {
+    avx2_block8<R, kColumns>(tile, stride, steps, scales, x + static_cast<long>(j) * ldx, ldx,
+                             y + static_cast<long>(j) * ldy, ldy);
+  }
+  const int16_t* xj = x + static_cast<long>(j) * ldx;
+  float* yj = y + static_cast<long>(j) * ldy;
+  if (n - j == 2) {
+    avx2_block8<R, 2>(tile, stride, steps, scales, xj, ldx, yj, ldy);
+  } else if (n - j == 1) {
+    avx2_block8<R, 1>(tile, stride, steps, scales, xj, ldx, yj, ldy);
+  }
+}
+
+MIB_AVX2 void avx2_kernel8(const int8_t* w, const float* scales, int rows, int cols,
+                           const int16_t* x, int ldx, int n, float* y, int ldy, int16_t* scratch) {
+  const int stride = int8_activation_size(cols);
+  const int steps = (cols + 15) / 16;
+  int r = 0;
+  for (; r + kGemmTileRows <= rows; r += kGemmTileRows) {
+    avx2_tile8(w, r, kGemmTileRows, cols, stride, scratch);
+    avx2_rows8<kGemmTileRows>(scratch, stride, steps, scales + r, x, ldx, n, y + r, ldy);
+  }
+  for (; r < rows; ++r) {
+    avx2_tile8(w, r, 1, cols, stride, scratch);
+    avx2_rows8<1>(scratch, stride, steps, scales + r, x, ldx, n, y + r, ldy);
+  }
+}
+
+#define MIB_AVX512_VNNI __attribute__((target("avx512f,avx512bw,avx512vnni,avx2")))
+
+// Through memory: GCC 12's _mm512_extracti64x4_epi64 trips its own -Wuninitialized.
+MIB_AVX512_VNNI inline int32_t horizontal_sum16_i32(__m512i v) {
+  alignas(64) int32_t lanes[16];
+  _mm512_store_si512(static_cast<void*>(lanes), v);
+  return horizontal_sum_i32(
+      _mm256_add_epi32(_mm256_load_si256(reinterpret_cast<const __m256i*>(lanes)),
+                       _mm256_load_si256(reinterpret_cast<const __m256i*>(lanes + 8))));
+}
+
+// As avx2_block8 with 32 values per vector and VNNI's fused multiply-add of pairs (vpdpwssd).
+template <int R, int C>
+MIB_AVX512_VNNI inline void avx512_block8(const int16_t* tile, int stride, int steps,
+                                          const float* scales, const int16_t* x, int ldx, float* y,
+                                          int ldy) {
+  __m512i acc[R][C];
+  for (int i = 0; i < R; ++i) {
+    for (int j = 0; j < C; ++j) acc[i][j] = _mm512_setzero_si512();
+  }
+  for (int s = 0; s < steps; ++s) {
+    __m512i xv[C];
+    for (int j = 0; j < C; ++j) {
+      xv[j] = _mm512_loadu_si512(static_cast<const void*>(x + static_cast<long>(j) * ldx + 32 * s));
+    }
+    for (int i = 0; i < R; ++i) {
+      const __m512i wv = _mm512_loadu_si512(
+          static_cast<const void*>(tile + static_cast<long>(i) * stride + 32 * s));
+      for (int j = 0; j < C; ++j) acc[i][j] = _mm512_dpwssd_epi32(acc[i][j], wv, xv[j]);
+    }
+  }
+  for (int i = 0; i < R; ++i) {
+    for (int j = 0; j < C; ++j) {
+      y[static_cast<long>(j) * ldy + i] = int8_output(scales[i], horizontal_sum16_i32(acc[i][j]));
+    }
+  }
+}
+
+template <int R>
+MIB_AVX512_VNNI void avx512_rows8(const int16_t* tile, int stride, int steps, const float* scales,
+                                  const int16_t* x, int ldx, int n, float* y, int ldy) {
+  constexpr int kColumns = 4;
+  int j = 0;
+  for (; j + kColumns <= n; j += kColumns) {
+    avx512_block8<R, kColumns>(tile, stride, steps, scales, x + static_cast<long>(j) * ldx, ldx,
+                               y + static_cast<long>(j) * ldy, ldy);
+  }
+  const int16_t* xj = x + static_cast<long>(j) * ldx;
+  float* yj = y + static_cast<long>(j) * ldy;
+  if (n - j == 3) {
+    avx512_block8<R, 3>(tile, stride, steps, scales, xj, ldx, yj, ldy);
+  } else if (n - j == 2) {
+    avx512_block8<R, 2>(tile, stride, steps, scales, xj, ldx, yj, ldy);
+  } else if (n - j == 1) {
+    avx512_block8<R, 1>(tile, stride, steps, scales, xj, ldx, yj, ldy);
+  }
+}
+
+MIB_AVX512_VNNI void avx512_kernel8(const int8_t* w, const float* scales, int rows, int cols,
+                                    const int16_t* x, int ldx, int n, float* y, int ldy,
+                                    int16_t* scratch) {
+  const int stride = int8_activation_size(cols);
+  const int steps = (cols + 31) / 32;
+  int r = 0;
+  for (; r + kGemmTileRows <= rows; r += kGemmTileRows) {
+    avx2_tile8(w, r, kGemmTileRows, cols, stride, scratch);
+    avx512_rows8<kGemmTileRows>(scratch, stride, steps, scales + r, x, ldx, n, y + r, ldy);
+  }
+  for (; r < rows; ++r) {
+    avx2_tile8(w, r, 1, cols, stride, scratch);
+    avx512_rows8<1>(scratch, stride, steps, scales + r, x, ldx, n, y + r, ldy);
+  }
+}
+
 #define MIB_AVX512 __attribute__((target("avx512f,avx2,fma,f16c")))
 
 // Through memory: GCC 12's _mm512_reduce_add_ps trips its own -Wuninitialized.
@@ -255,6 +433,8 @@ bool cpu_has_avx512f() {
 
 }  // namespace
 
+Gemm8Kernel portable_gemm8() { return portable_kernel8; }
+
 GemmKernel portable_gemm(WeightPrecision precision) {
   switch (precision) {
     case WeightPrecision::kFloat32:
@@ -264,6 +444,8 @@ GemmKernel portable_gemm(WeightPrecision precision) {
       return portable_kernel<uint16_t, fp16_from_table>;
     case WeightPrecision::kBFloat16:
       return portable_kernel<uint16_t, bf16_to_float>;
+    case WeightPrecision::kInt8:
+      break;  // portable_gemm8()
   }
   return nullptr;
 }
@@ -302,6 +484,24 @@ GemmKernel avx512_gemm(WeightPrecision precision) {
                        avx512_kernel<Widen::kBf16>);
 #else
   (void)precision;
+  return nullptr;
+#endif
+}
+
+Gemm8Kernel avx2_gemm8() {
+#if defined(MIB_HAVE_X86_KERNELS)
+  static const bool supported = cpu_has_avx2_fma_f16c();
+  return supported ? avx2_kernel8 : nullptr;
+#else
+  return nullptr;
+#endif
+}
+
+Gemm8Kernel avx512_gemm8() {
+#if defined(MIB_HAVE_X86_KERNELS)
+  static const bool supported = cpu_has_avx512_vnni();
+  return supported ? avx512_kernel8 : nullptr;
+#else
   return nullptr;
 #endif
 }

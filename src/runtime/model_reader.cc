@@ -7,6 +7,7 @@
 #include <sys/stat.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -159,8 +160,10 @@ bool read_dense(ByteReader& r, DenseLayer* layer, WeightPrecision precision,
   uint32_t cols = 0;
   if (!r.u32(&rows, what + " rows") || !r.u32(&cols, what + " columns")) return false;
   const size_t value_bytes = precision_bytes(precision);
-  // rows * (cols weights + 1 bias): compare without overflow before allocating.
-  const uint64_t per_row = static_cast<uint64_t>(cols) * value_bytes + 4;
+  const bool int8 = precision == WeightPrecision::kInt8;
+  // rows * (cols weights + 1 bias, + 1 range for int8): compare without overflow before
+  // allocating.
+  const uint64_t per_row = static_cast<uint64_t>(cols) * value_bytes + (int8 ? 8 : 4);
   if (rows > 0 && per_row > r.remaining() / rows) {
     return r.fail(what + " is " + std::to_string(rows) + " x " + std::to_string(cols) +
                   ", more than the " + std::to_string(r.remaining()) + " bytes left can hold");
@@ -169,8 +172,28 @@ bool read_dense(ByteReader& r, DenseLayer* layer, WeightPrecision precision,
   const uint8_t* p = r.take(weight_bytes, what + " weights");
   if (p == nullptr) return false;
   layer->weight.resize(rows, cols);
+  if (int8) {
+    // Codes, then the ranges they scale: -128 has no place in the symmetric code.
+    for (size_t i = 0; i < weight_bytes; ++i) {
+      if (p[i] == 0x80) {
+        return r.fail(what + " weight " + std::to_string(i) + " has the int8 code -128");
+      }
+    }
+    for (uint32_t row = 0; row < rows; ++row) {
+      float range = 0.0f;
+      if (!r.f32(&range, what + " row range")) return false;
+      if (!(range >= 0.0f) || !std::isfinite(range)) {
+        return r.fail(what + " row " + std::to_string(row) + " has the range " +
+                      std::to_string(range));
+      }
+      for (uint32_t col = 0; col < cols; ++col) {
+        const uint8_t code = p[static_cast<size_t>(row) * cols + col];
+        layer->weight(row, col) = int8_value(static_cast<int8_t>(code), range);
+      }
+    }
+  }
   size_t i = 0;
-  for (uint32_t row = 0; row < rows; ++row) {
+  for (uint32_t row = 0; row < rows && !int8; ++row) {
     for (uint32_t col = 0; col < cols; ++col, i += value_bytes) {
       float value = 0.0f;
       if (precision == WeightPrecision::kFloat32) {

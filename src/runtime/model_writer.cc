@@ -82,12 +82,26 @@ void write_dims(ByteWriter& w, const FeatureDims& dims) {
   w.boolean(dims.goal_outputs);
 }
 
-// Shape, row-major weights in `precision`, float32 bias.
+// Shape, row-major weights in `precision` (int8: codes, then one float32 range per row), float32
+// bias.
 void write_dense(ByteWriter& w, const DenseLayer& layer, WeightPrecision precision) {
   const Eigen::Index rows = layer.weight.rows();
   const Eigen::Index cols = layer.weight.cols();
   w.u32(static_cast<uint32_t>(rows));
   w.u32(static_cast<uint32_t>(cols));
+  if (precision == WeightPrecision::kInt8) {
+    std::vector<float> ranges(static_cast<size_t>(rows));
+    for (Eigen::Index r = 0; r < rows; ++r) {
+      const float range = int8_row_range(layer.weight.row(r));
+      ranges[static_cast<size_t>(r)] = range;
+      for (Eigen::Index c = 0; c < cols; ++c) {
+        w.u8(static_cast<uint8_t>(int8_code(layer.weight(r, c), range)));
+      }
+    }
+    for (float range : ranges) w.f32(range);
+    for (Eigen::Index r = 0; r < rows; ++r) w.f32(layer.bias[r]);
+    return;
+  }
   for (Eigen::Index r = 0; r < rows; ++r) {
     for (Eigen::Index c = 0; c < cols; ++c) {
       const float value = layer.weight(r, c);

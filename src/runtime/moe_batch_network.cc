@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "gemm.h"
+#include "matvec8.h"
 #include "moe_common.h"
 #include "weight_precision.h"
 
@@ -23,17 +24,30 @@ MoeBatchNetwork::MoeBatchNetwork(const RuntimeModel& model, MoeOptions options, 
     : model_(&model), options_(options), max_batch_(std::max(1, max_batch)) {
   const MoeWeights& w = model.weights;
   const int experts = w.experts();
+  const bool int8 = options_.weights == WeightPrecision::kInt8;
+  kernel_ = MoeKernel::kPortable;
   if (options_.simd && options_.avx512) {
-    gemm_ = avx512_gemm(options_.weights);
-    if (gemm_ != nullptr) kernel_ = MoeKernel::kAvx512;
+    if (int8) {
+      gemm8_ = avx512_gemm8();
+    } else {
+      gemm_ = avx512_gemm(options_.weights);
+    }
+    if (gemm_ != nullptr || gemm8_ != nullptr) kernel_ = MoeKernel::kAvx512;
   }
-  if (gemm_ == nullptr && options_.simd) {
-    gemm_ = avx2_gemm(options_.weights);
-    if (gemm_ != nullptr) kernel_ = MoeKernel::kAvx2;
+  if (gemm_ == nullptr && gemm8_ == nullptr && options_.simd) {
+    if (int8) {
+      gemm8_ = avx2_gemm8();
+    } else {
+      gemm_ = avx2_gemm(options_.weights);
+    }
+    if (gemm_ != nullptr || gemm8_ != nullptr) kernel_ = MoeKernel::kAvx2;
   }
-  if (gemm_ == nullptr) {
-    gemm_ = portable_gemm(options_.weights);
-    kernel_ = MoeKernel::kPortable;
+  if (gemm_ == nullptr && gemm8_ == nullptr) {
+    if (int8) {
+      gemm8_ = portable_gemm8();
+    } else {
+      gemm_ = portable_gemm(options_.weights);
+    }
   }
   packed_ = packed != nullptr
                 ? std::move(packed)
@@ -62,6 +76,14 @@ MoeBatchNetwork::MoeBatchNetwork(const RuntimeModel& model, MoeOptions options, 
   gathered_.resize(widest_in, batch);
   product_.resize(widest_out, batch);
   tile_.resize(static_cast<size_t>(kGemmTileRows) * static_cast<size_t>(widest_in));
+  if (int8) {
+    activation_stride_ = int8_activation_size(widest_in);
+    const size_t values = static_cast<size_t>(activation_stride_) * static_cast<size_t>(batch);
+    activations_.assign(values, 0);
+    gathered_activations_.assign(values, 0);
+    activation_scales_.assign(static_cast<size_t>(batch), 0.0f);
+    tile8_.assign(static_cast<size_t>(kGemmTileRows) * static_cast<size_t>(activation_stride_), 0);
+  }
 }
 
 int MoeBatchNetwork::input_size() const {
@@ -73,10 +95,10 @@ int MoeBatchNetwork::output_size() const {
 }
 
 const char* MoeBatchNetwork::kernel_name() const {
-  static const char* const kNames[3][3] = {
-      {"portable-gemm-float32", "portable-gemm-fp16", "portable-gemm-bf16"},
-      {"avx2-gemm-float32", "avx2-gemm-fp16", "avx2-gemm-bf16"},
-      {"avx512-gemm-float32", "avx512-gemm-fp16", "avx512-gemm-bf16"}};
+  static const char* const kNames[3][4] = {
+      {"portable-gemm-float32", "portable-gemm-fp16", "portable-gemm-bf16", "portable-gemm-int8"},
+      {"avx2-gemm-float32", "avx2-gemm-fp16", "avx2-gemm-bf16", "avx2-gemm-int8"},
+      {"avx512-gemm-float32", "avx512-gemm-fp16", "avx512-gemm-bf16", "avx512-gemm-int8"}};
   const int isa = kernel_ == MoeKernel::kAvx512 ? 2 : kernel_ == MoeKernel::kAvx2 ? 1 : 0;
   return kNames[isa][static_cast<int>(options_.weights)];
 }
@@ -97,6 +119,10 @@ void MoeBatchNetwork::run_main_layer(int layer, const Eigen::MatrixXf& in, Eigen
     }
   }
   const size_t size = static_cast<size_t>(rows) * static_cast<size_t>(cols);
+  if (options_.weights == WeightPrecision::kInt8) {
+    run_int8_layer(layer, in, out);
+    return;
+  }
   for (int e = 0; e < count; ++e) {
     const int n = column_counts_[static_cast<size_t>(e)];
     if (n == 0) continue;
@@ -118,6 +144,45 @@ void MoeBatchNetwork::run_main_layer(int layer, const Eigen::MatrixXf& in, Eigen
     for (int k = 0; k < n; ++k) {
       const int j = columns[static_cast<size_t>(k)];
       out.col(j).noalias() += blend_(e, j) * product_.col(k).head(rows);
+    }
+  }
+}
+
+void MoeBatchNetwork::run_int8_layer(int layer, const Eigen::MatrixXf& in, Eigen::MatrixXf& out) {
+  const MoePackedWeights::Layer& packed = packed_->layers[static_cast<size_t>(layer)];
+  const size_t stride = static_cast<size_t>(activation_stride_);
+  const size_t column_values = static_cast<size_t>(int8_activation_size(packed.cols));
+  const int limit = int8_activation_limit(packed.cols);
+  // Every column's input once for all experts: 16-bit integers and their scale.
+  for (int j = 0; j < batch_; ++j) {
+    activation_scales_[static_cast<size_t>(j)] =
+        quantize_activations(in.col(j).data(), packed.cols, limit,
+                             activations_.data() + stride * static_cast<size_t>(j));
+  }
+  const size_t size = static_cast<size_t>(packed.rows) * static_cast<size_t>(packed.cols);
+  const int count = static_cast<int>(column_counts_.size());
+  for (int e = 0; e < count; ++e) {
+    const int n = column_counts_[static_cast<size_t>(e)];
+    if (n == 0) continue;
+    const std::vector<int>& columns = columns_[static_cast<size_t>(e)];
+    const int16_t* source = activations_.data();
+    if (n != batch_) {
+      for (int k = 0; k < n; ++k) {
+        const int16_t* from =
+            activations_.data() + stride * static_cast<size_t>(columns[static_cast<size_t>(k)]);
+        std::copy(from, from + column_values,
+                  gathered_activations_.data() + stride * static_cast<size_t>(k));
+      }
+      source = gathered_activations_.data();
+    }
+    gemm8_(packed.codes.data() + size * static_cast<size_t>(e),
+           packed.scales.data() + static_cast<size_t>(e) * static_cast<size_t>(packed.rows),
+           packed.rows, packed.cols, source, activation_stride_, n, product_.data(),
+           static_cast<int>(product_.rows()), tile8_.data());
+    for (int k = 0; k < n; ++k) {
+      const int j = columns[static_cast<size_t>(k)];
+      out.col(j).noalias() += (blend_(e, j) * activation_scales_[static_cast<size_t>(j)]) *
+                              product_.col(k).head(packed.rows);
     }
   }
 }
@@ -163,11 +228,8 @@ size_t MoeBatchNetwork::streamed_weight_bytes() const {
   }
   int used = 0;
   for (int n : column_counts_) used += n > 0 ? 1 : 0;
-  const size_t weight_bytes = precision_bytes(options_.weights);
   for (const ExpertLayer& layer : w.main) {
-    const DenseLayer& expert = layer.experts[0];
-    bytes += static_cast<size_t>(used) * (static_cast<size_t>(expert.weight.size()) * weight_bytes +
-                                          static_cast<size_t>(expert.bias.size()) * sizeof(float));
+    bytes += static_cast<size_t>(used) * expert_bytes(layer.experts[0], options_.weights);
   }
   return bytes;
 }

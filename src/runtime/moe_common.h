@@ -12,26 +12,44 @@
 #include <vector>
 
 #include "mib/runtime/model.h"
+#include "weight_precision.h"
 
 namespace mib {
 
 // The main network's matrices in a row-major copy, one layer per entry: expert e's rows x cols
-// matrix starts at e * rows * cols. 16-bit bits (`bits`) or float32 values (`values`, for the
-// batch kernels, which read rows), and the gating network rounded to the same precision.
+// matrix starts at e * rows * cols. 16-bit bits (`bits`), int8 codes (`codes`, with `scales`:
+// expert e's rows start at e * rows) or float32 values (`values`, for the batch kernels, which
+// read rows), and the gating network rounded to the same precision.
 struct MoePackedWeights {
   struct Layer {
     int rows = 0;
     int cols = 0;
     std::vector<uint16_t> bits;
     std::vector<float> values;
+    // kInt8CodePadding zero bytes follow the last row: the int8 kernels read whole vectors.
+    std::vector<int8_t> codes;
+    std::vector<float> scales;  // per row: range / 127 (weight_precision.h)
   };
   WeightPrecision precision = WeightPrecision::kFloat32;
   std::array<Layer, 3> layers;
-  std::vector<DenseLayer> rounded_gating;  // 16-bit precisions only
+  std::vector<DenseLayer> rounded_gating;  // 16-bit and int8 precisions only
 };
 
-// The copy of `model`'s main matrices in `precision` (16-bit bits, or float32 values).
+// The int8 kernels read rows in whole vectors of up to 64 codes, past a row's end into the next
+// row (or this padding), where the activations they multiply are zero.
+inline constexpr size_t kInt8CodePadding = 64;
+
+// The copy of `model`'s main matrices in `precision` (16-bit bits, int8 codes, or float32
+// values).
 MoePackedWeights pack_weights(const RuntimeModel& model, WeightPrecision precision);
+
+// Bytes of one expert's weights (in `precision`; int8 with its row scales) and float32 bias.
+inline size_t expert_bytes(const DenseLayer& expert, WeightPrecision precision) {
+  const size_t rows = static_cast<size_t>(expert.weight.rows());
+  const size_t weights = static_cast<size_t>(expert.weight.size());
+  return weights * precision_bytes(precision) +
+         rows * sizeof(float) * (precision == WeightPrecision::kInt8 ? 2 : 1);
+}
 
 inline void elu_in_place(Eigen::Ref<Eigen::VectorXf> v) {
   for (Eigen::Index i = 0; i < v.size(); ++i) {

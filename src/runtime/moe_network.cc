@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "matvec16.h"
+#include "matvec8.h"
 #include "moe_common.h"
 #include "weight_precision.h"
 
@@ -36,6 +37,9 @@ MoePackedWeights pack_weights(const RuntimeModel& model, WeightPrecision precisi
     const size_t size = static_cast<size_t>(layer.rows) * static_cast<size_t>(layer.cols);
     if (precision == WeightPrecision::kFloat32) {
       layer.values.resize(size * static_cast<size_t>(experts));
+    } else if (precision == WeightPrecision::kInt8) {
+      layer.codes.assign(size * static_cast<size_t>(experts) + kInt8CodePadding, 0);
+      layer.scales.resize(static_cast<size_t>(layer.rows) * static_cast<size_t>(experts));
     } else {
       layer.bits.resize(size * static_cast<size_t>(experts));
     }
@@ -44,6 +48,12 @@ MoePackedWeights pack_weights(const RuntimeModel& model, WeightPrecision precisi
       const size_t start = size * static_cast<size_t>(e);
       size_t i = start;
       for (int r = 0; r < layer.rows; ++r) {
+        if (precision == WeightPrecision::kInt8) {
+          const float range = int8_row_range(weight.row(r));
+          layer.scales[static_cast<size_t>(e * layer.rows + r)] = int8_scale(range);
+          for (int c = 0; c < layer.cols; ++c, ++i) layer.codes[i] = int8_code(weight(r, c), range);
+          continue;
+        }
         for (int c = 0; c < layer.cols; ++c, ++i) {
           if (precision == WeightPrecision::kFloat32) {
             layer.values[i] = weight(r, c);
@@ -119,9 +129,27 @@ MoeNetwork::MoeNetwork(const RuntimeModel& model, MoeOptions options)
   out_.resize(w.main[2].experts[0].bias.size());
 
   if (options_.weights == WeightPrecision::kFloat32) return;
-  matvec16_ = options_.simd ? avx2_matvec16(options_.weights) : nullptr;
-  kernel_ = matvec16_ != nullptr ? MoeKernel::kAvx2 : MoeKernel::kPortable;
-  if (matvec16_ == nullptr) matvec16_ = portable_matvec16(options_.weights);
+  if (options_.weights == WeightPrecision::kInt8) {
+    kernel_ = MoeKernel::kPortable;
+    if (options_.simd && options_.avx512) {
+      matvec8_ = avx512_matvec8();
+      if (matvec8_ != nullptr) kernel_ = MoeKernel::kAvx512;
+    }
+    if (matvec8_ == nullptr && options_.simd) {
+      matvec8_ = avx2_matvec8();
+      if (matvec8_ != nullptr) kernel_ = MoeKernel::kAvx2;
+    }
+    if (matvec8_ == nullptr) matvec8_ = portable_matvec8();
+    int widest = 0;
+    for (const ExpertLayer& layer : w.main) {
+      widest = std::max(widest, static_cast<int>(layer.experts[0].weight.cols()));
+    }
+    activations_.assign(static_cast<size_t>(int8_activation_size(widest)), 0);
+  } else {
+    matvec16_ = options_.simd ? avx2_matvec16(options_.weights) : nullptr;
+    kernel_ = matvec16_ != nullptr ? MoeKernel::kAvx2 : MoeKernel::kPortable;
+    if (matvec16_ == nullptr) matvec16_ = portable_matvec16(options_.weights);
+  }
   packed_ = std::make_shared<const MoePackedWeights>(pack_weights(model, options_.weights));
 }
 
@@ -130,15 +158,17 @@ int MoeNetwork::input_size() const { return static_cast<int>(model_->weights.inp
 int MoeNetwork::output_size() const { return static_cast<int>(model_->weights.output_mean.size()); }
 
 const char* MoeNetwork::kernel_name() const {
+  const bool int8 = options_.weights == WeightPrecision::kInt8;
+  const bool fp16 = options_.weights == WeightPrecision::kFloat16;
   switch (kernel_) {
     case MoeKernel::kEigenFloat32:
       return "eigen-float32";
     case MoeKernel::kAvx2:
-      return options_.weights == WeightPrecision::kFloat16 ? "avx2-fp16" : "avx2-bf16";
+      return int8 ? "avx2-int8" : fp16 ? "avx2-fp16" : "avx2-bf16";
     case MoeKernel::kPortable:
-      return options_.weights == WeightPrecision::kFloat16 ? "portable-fp16" : "portable-bf16";
+      return int8 ? "portable-int8" : fp16 ? "portable-fp16" : "portable-bf16";
     case MoeKernel::kAvx512:
-      break;  // batch kernels only
+      return "avx512-int8";  // int8 only
   }
   return "unknown";
 }
@@ -159,6 +189,18 @@ void MoeNetwork::run_main_layer(int layer, const Eigen::VectorXf& in, Eigen::Vec
   }
   const MoePackedWeights::Layer& packed = packed_->layers[static_cast<size_t>(layer)];
   const size_t size = static_cast<size_t>(packed.rows) * static_cast<size_t>(packed.cols);
+  if (options_.weights == WeightPrecision::kInt8) {
+    // The input once for every expert: 16-bit integers and their scale.
+    const float scale = quantize_activations(
+        in.data(), packed.cols, int8_activation_limit(packed.cols), activations_.data());
+    for (int k = 0; k < active_count_; ++k) {
+      const int e = active_[static_cast<size_t>(k)];
+      matvec8_(packed.codes.data() + size * static_cast<size_t>(e),
+               packed.scales.data() + static_cast<size_t>(e) * static_cast<size_t>(packed.rows),
+               packed.rows, packed.cols, activations_.data(), blend_[e] * scale, out.data());
+    }
+    return;
+  }
   for (int k = 0; k < active_count_; ++k) {
     const int e = active_[static_cast<size_t>(k)];
     matvec16_(packed.bits.data() + size * static_cast<size_t>(e), packed.rows, packed.cols,
@@ -187,12 +229,8 @@ size_t MoeNetwork::streamed_weight_bytes() const {
   for (const DenseLayer& layer : w.gating) {
     bytes += static_cast<size_t>(layer.weight.size() + layer.bias.size()) * sizeof(float);
   }
-  const size_t weight_bytes = precision_bytes(options_.weights);
   for (const ExpertLayer& layer : w.main) {
-    const DenseLayer& expert = layer.experts[0];
-    bytes += static_cast<size_t>(active_count_) *
-             (static_cast<size_t>(expert.weight.size()) * weight_bytes +
-              static_cast<size_t>(expert.bias.size()) * sizeof(float));
+    bytes += static_cast<size_t>(active_count_) * expert_bytes(layer.experts[0], options_.weights);
   }
   return bytes;
 }

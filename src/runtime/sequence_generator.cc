@@ -17,6 +17,7 @@ bool generate_sequence(InBetweeningController* controller, const MotionSequence&
                ", which is not after " +
                (k == 0 ? std::string("the start (frame 0)")
                        : "key " + std::to_string(k) + " (frame " + std::to_string(previous) + ")");
+      out->failed_key = static_cast<int>(k);
       return false;
     }
     previous = keys[k].frame;
@@ -35,6 +36,7 @@ bool generate_sequence(InBetweeningController* controller, const MotionSequence&
     const SequenceKey& key = keys[k];
     if (!controller->set_target(key.pose, key.frame - controller->frame(), key.style, error)) {
       *error = "key " + std::to_string(k + 1) + ": " + *error;
+      out->failed_key = static_cast<int>(k);
       return false;
     }
     while (controller->has_target()) {

@@ -23,13 +23,15 @@ const char* precision_name(WeightPrecision precision) {
       return "float16";
     case WeightPrecision::kBFloat16:
       return "bfloat16";
+    case WeightPrecision::kInt8:
+      return "int8";
   }
   return "unknown";
 }
 
 bool precision_from_name(std::string_view name, WeightPrecision* precision) {
-  for (WeightPrecision p :
-       {WeightPrecision::kFloat32, WeightPrecision::kFloat16, WeightPrecision::kBFloat16}) {
+  for (WeightPrecision p : {WeightPrecision::kFloat32, WeightPrecision::kFloat16,
+                            WeightPrecision::kBFloat16, WeightPrecision::kInt8}) {
     if (name == precision_name(p)) {
       *precision = p;
       return true;

@@ -1,13 +1,20 @@
 // generate_from_keys on the shipped default model and the example clips: what `mib generate
-// --keys` and the authoring tool produce.
+// --keys` and the authoring tool produce; partial keys (pinned joints, effectors, keys without a
+// pose) and their errors; the foot sliding bound with and without foot IK.
 #include "mib/authoring/keys_generation.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "mib/authoring/style_names.h"
+#include "mib/core/contacts.h"
+#include "mib/core/rotation.h"
 #include "mib/offline/error.h"
+#include "mib/runtime/foot_ik.h"
 
 namespace mib {
 namespace {
@@ -115,6 +122,224 @@ TEST(KeysGeneration, BadPlansNameTheKey) {
   plan = two_key_plan();
   plan.keys.clear();
   expect_error(plan, "no keys");
+}
+
+// Where a relative placement puts a key pose (what generate_from_keys does to it).
+KeyPose placed(const KeyPose& key, const RootTransform& start, double x, double z) {
+  RootTransform root;
+  root.position = start.point_to_world(Vec3(x, 0.0, z));
+  root.position.y() = 0.0;
+  root.rotation = start.rotation;
+  KeyPose out = key;
+  const Quat turn = root.rotation * key.root.rotation.conjugate();
+  for (size_t j = 0; j < out.pose.positions.size(); ++j) {
+    out.pose.positions[j] = turn * (key.pose.positions[j] - key.root.position) + root.position;
+    out.pose.rotations[j] = (turn * key.pose.rotations[j]).normalized();
+  }
+  return out;
+}
+
+TEST(KeysGeneration, PartialKeyPinsRootAndFeetAndTheHandReachesItsPoint) {
+  // examples/keys_partial.json: a walk whose last key pins only the hips and feet of a walking
+  // pose 3.6 m ahead and puts the right hand at a point in front of the character.
+  const RuntimeModel& model = default_model();
+  ClipFrameCache clips(model);
+  const KeysFile plan = read_keys_file(kSource + "/examples/keys_partial.json");
+  ASSERT_EQ(plan.keys.size(), 2u);
+  ASSERT_TRUE(plan.keys[1].partial());
+  const KeysGeneration out = generate_from_keys(model, plan, {}, &clips);
+  ASSERT_EQ(out.reach.size(), 2u);
+  EXPECT_EQ(out.key_labels[1], "key 2: walk_normal.bvh:33 [Hips, Foot_L, Foot_R] + Hand_R");
+
+  const MotionSequence& start_clip = clips.get(plan.start, "start").sequence;
+  const RootTransform start =
+      start_clip.roots.roots[static_cast<size_t>(clips.frame_of(plan.start, "start"))];
+  const ClipFrameRef& ref = plan.keys[1].pose;
+  const KeyPose key = placed(key_pose_at_frame(clips.get(ref, "key").sequence, model.bone_joints,
+                                               clips.frame_of(ref, "key")),
+                             start, 0.0, 3.6);
+  const Skeleton& skeleton = out.skeleton_metres;
+  const GlobalPose& at_key = out.world_frames[static_cast<size_t>(out.key_frames[1])];
+  for (const char* name : {"Hips", "Foot_L", "Foot_R"}) {
+    const size_t j = static_cast<size_t>(skeleton.find(name));
+    EXPECT_LT((at_key.positions[j] - key.pose.positions[j]).norm(), 1e-3) << name;
+    EXPECT_LT(quat_angle_between(at_key.rotations[j], key.pose.rotations[j]), 1e-6) << name;
+  }
+  const Vec3 point = start.point_to_world(Vec3(-0.25, 1.15, 3.9));
+  const size_t hand = static_cast<size_t>(skeleton.find("Hand_R"));
+  EXPECT_LT((at_key.positions[hand] - point).norm(), 1e-3);
+
+  const ReachError& reach = out.reach[1];
+  EXPECT_EQ(reach.pinned, 3);
+  EXPECT_EQ(reach.effectors, 3);  // the feet (pinned) and the hand
+  EXPECT_LT(reach.residual_m, 1e-3);
+  std::printf(
+      "keys_partial.json key 2 before correction: pinned %.1f cm %.1f deg, effectors "
+      "%.1f cm (max %.1f cm); after: %.4f mm\n",
+      100.0 * reach.position_m, radians_to_degrees(reach.rotation_rad), 100.0 * reach.effector_m,
+      100.0 * reach.effector_max_m, 1000.0 * reach.residual_m);
+
+  // The joints nobody pinned stay a body: finite, every bone its length.
+  const int hips = skeleton.find(model.profile.root_bone);
+  for (size_t f = 0; f < out.world_frames.size(); ++f) {
+    const GlobalPose& pose = out.world_frames[f];
+    for (int j = hips + 1; j < skeleton.num_joints(); ++j) {
+      const size_t parent = static_cast<size_t>(skeleton.joint(j).parent);
+      ASSERT_TRUE(pose.positions[static_cast<size_t>(j)].allFinite()) << f;
+      ASSERT_NEAR((pose.positions[static_cast<size_t>(j)] - pose.positions[parent]).norm(),
+                  skeleton.joint(j).offset.norm(), 1e-9)
+          << "frame " << f << " " << skeleton.joint(j).name;
+    }
+  }
+}
+
+TEST(KeysGeneration, KeysWithoutAPoseReachTheirEffectors) {
+  // Both hands at points 1 m past the first key, the body the character's own: no clip.
+  const RuntimeModel& model = default_model();
+  ClipFrameCache clips(model);
+  KeysFile plan = two_key_plan();
+  plan.keys.resize(1);
+  KeySpec reach;
+  reach.time_s = 2.0;
+  reach.place = Placement{0.0, 4.2, 0.0, true};
+  reach.effectors = {{"Hand_L", 0.3, 1.1, 4.5}, {"Hand_R", -0.3, 1.1, 4.5}};
+  plan.keys.push_back(reach);
+  const KeysGeneration out = generate_from_keys(model, plan, {}, &clips);
+  EXPECT_EQ(out.key_labels[1], "key 2: place + Hand_L + Hand_R");
+  const RootTransform start =
+      clips.get(plan.start, "start")
+          .sequence.roots.roots[static_cast<size_t>(clips.frame_of(plan.start, "start"))];
+  const GlobalPose& at_key = out.world_frames[static_cast<size_t>(out.key_frames[1])];
+  for (const EffectorSpec& e : plan.keys[1].effectors) {
+    const size_t j = static_cast<size_t>(out.skeleton_metres.find(e.joint));
+    EXPECT_LT((at_key.positions[j] - start.point_to_world(Vec3(e.x, e.y, e.z))).norm(), 1e-3)
+        << e.joint;
+  }
+  EXPECT_EQ(out.reach[1].pinned, 0);
+  EXPECT_EQ(out.reach[1].effectors, 2);
+  std::printf(
+      "hands at points, key without a pose: effectors %.1f cm (max %.1f cm) before the "
+      "correction, %.4f mm after\n",
+      100.0 * out.reach[1].effector_m, 100.0 * out.reach[1].effector_max_m,
+      1000.0 * out.reach[1].residual_m);
+}
+
+// Foot sliding of the shipped model along examples/keys.json (walk -> run -> walk -> elderly
+// walk): the horizontal speed of each foot (its contact sensor) on the frames where its smoothed
+// predicted contact is at least 0.9, leaving out each segment's last 10% (where the feet are let
+// go on purpose, so that the key's feet can be met) and the key frames. Measured (this model, this
+// commit): with foot IK median 0.1 cm/s, 90th percentile 6.4 cm/s, mean 3.5 cm/s; without it
+// median 39 cm/s, mean 56 cm/s. The bound stated for foot IK: half the contact frames below
+// 1 cm/s, 90% below 10 cm/s, mean below 6 cm/s. The fastest contact frames (up to about 1 m/s)
+// are toe-offs where the network walks on while still predicting contact and the locked foot
+// is out of reach of its leg even with the body lowered (foot_ik.h).
+struct Sliding {
+  std::vector<double> speeds;  // m/s, sorted
+  double quantile(double q) const {
+    return speeds[std::min(speeds.size() - 1,
+                           static_cast<size_t>(q * static_cast<double>(speeds.size())))];
+  }
+  double mean() const {
+    double sum = 0.0;
+    for (double v : speeds) sum += v;
+    return sum / static_cast<double>(speeds.size());
+  }
+};
+
+Sliding foot_sliding(bool foot_ik) {
+  const RuntimeModel& model = default_model();
+  ClipFrameCache clips(model);
+  KeysGenerationOptions options;
+  options.foot_ik = foot_ik;
+  const KeysGeneration out =
+      generate_from_keys(model, read_keys_file(kSource + "/examples/keys.json"), options, &clips);
+  std::vector<ContactSensor> sensors;
+  std::string error;
+  EXPECT_TRUE(resolve_contact_sensors(model.profile, out.skeleton_metres, &sensors, &error));
+  Sliding sliding;
+  const double fps = model.profile.frame_rate;
+  for (size_t c = 0; c < sensors.size(); ++c) {
+    if (!is_foot_joint(out.skeleton_metres, model.profile, sensors[c].joint)) continue;
+    int previous_key = out.context_frames;
+    size_t k = 0;
+    for (int f = out.context_frames + 1; f < static_cast<int>(out.world_frames.size()); ++f) {
+      while (f > out.key_frames[k]) previous_key = out.key_frames[k++];
+      const double left = out.key_frames[k] - f;
+      if (left < 0.1 * (out.key_frames[k] - previous_key)) continue;
+      if (out.contacts[static_cast<size_t>(f)][c] < 0.9f) continue;
+      const Vec3 a = contact_sensor_position(
+          out.skeleton_metres, out.world_frames[static_cast<size_t>(f - 1)], sensors[c]);
+      const Vec3 b = contact_sensor_position(out.skeleton_metres,
+                                             out.world_frames[static_cast<size_t>(f)], sensors[c]);
+      sliding.speeds.push_back(std::hypot(b.x() - a.x(), b.z() - a.z()) * fps);
+    }
+  }
+  std::sort(sliding.speeds.begin(), sliding.speeds.end());
+  return sliding;
+}
+
+TEST(KeysGeneration, FootIkKeepsFeetInContactFromSliding) {
+  const Sliding with_ik = foot_sliding(true);
+  const Sliding without = foot_sliding(false);
+  ASSERT_GT(with_ik.speeds.size(), 60u);
+  ASSERT_GT(without.speeds.size(), 60u);
+  std::printf(
+      "foot speed in contact, with foot IK: median %.1f cm/s, 90%% %.1f cm/s, mean %.1f "
+      "cm/s, max %.1f cm/s (%zu frames); without: median %.1f, 90%% %.1f, mean %.1f cm/s\n",
+      100 * with_ik.quantile(0.5), 100 * with_ik.quantile(0.9), 100 * with_ik.mean(),
+      100 * with_ik.speeds.back(), with_ik.speeds.size(), 100 * without.quantile(0.5),
+      100 * without.quantile(0.9), 100 * without.mean());
+  EXPECT_LT(with_ik.quantile(0.5), 0.01);
+  EXPECT_LT(with_ik.quantile(0.9), 0.10);
+  EXPECT_LT(with_ik.mean(), 0.06);
+  // Without foot IK the feet slide several times as fast.
+  EXPECT_GT(without.quantile(0.5), 0.2);
+  EXPECT_GT(without.mean(), 5.0 * with_ik.mean());
+}
+
+std::string plan_error(const std::string& last_key) {
+  const std::string examples = kSource + "/examples/";
+  const std::string text = "{\"start\": {\"clip\": \"" + examples +
+                           "walk_normal.bvh\", \"frame\": 45},\n\"keys\": [\n{\"clip\": \"" +
+                           examples + "walk_normal.bvh\", \"frame\": 15, \"time\": 1.5},\n" +
+                           last_key + "\n]}";
+  const RuntimeModel& model = default_model();
+  ClipFrameCache clips(model);
+  try {
+    generate_from_keys(model, parse_keys_file(text, "keys.json"), {}, &clips);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(KeysGeneration, BadPartialKeysNameTheKeyLineAndWhatTheModelHas) {
+  const std::string key =
+      "{\"clip\": \"" + kSource + "/examples/walk_normal.bvh\", \"frame\": 33, \"time\": 3.0, ";
+  EXPECT_EQ(plan_error(key + "\"joints\": [\"Hips\", \"Foot\"]}"),
+            "keys.json:4: keys[1].joints: no joint \"Foot\" in the model's skeleton (the joints a "
+            "key can pin: Hips, Hand_L, Hand_R, Foot_L, Foot_R)");
+  EXPECT_EQ(plan_error(key + "\"joints\": [\"Head\"]}"),
+            "keys.json:4: keys[1].joints: \"Head\" cannot be pinned (the joints a key can pin: "
+            "Hips, Hand_L, Hand_R, Foot_L, Foot_R; the model fills in the others)");
+  EXPECT_EQ(plan_error(key + "\"effectors\": {\"RightHand\": [0, 1, 3]}}"),
+            "keys.json:4: keys[1].effectors: no joint \"RightHand\" in the model's skeleton (the "
+            "model's end effectors: Hand_L, Hand_R, Foot_L, Foot_R)");
+  EXPECT_EQ(plan_error(key + "\"effectors\": {\"Hips\": [0, 1, 3]}}"),
+            "keys.json:4: keys[1].effectors: \"Hips\" is not an end effector (the model's end "
+            "effectors: Hand_L, Hand_R, Foot_L, Foot_R)");
+  const std::string far = plan_error(key + "\"effectors\": {\"Hand_R\": [0, 1, 30]}}");
+  EXPECT_EQ(far.rfind("keys.json:4: keys[1]: effector Hand_R cannot reach its target: ", 0), 0u)
+      << far;
+  EXPECT_NE(far.find("out of the reach of its limb (from UpperArm_R) in the key pose"),
+            std::string::npos)
+      << far;
+  // Without a pose, the reach is checked against the character's own body when the key is set.
+  const std::string no_pose = plan_error(
+      "{\"time\": 3.0, \"place\": {\"position\": [0, 3.6], \"relative\": true}, "
+      "\"effectors\": {\"Foot_L\": [0, 2.5, 3.6]}}");
+  EXPECT_EQ(no_pose.rfind("keys.json:4: keys[1]: effector Foot_L cannot reach its target: ", 0), 0u)
+      << no_pose;
 }
 
 TEST(StyleNames, ExactSuffixUnknownAndAmbiguous) {

@@ -1,11 +1,17 @@
 #!/usr/bin/env bash
-# Runs the browser tests of the HTML player (CTest: browser_player, label "browser").
+# Runs one browser test file of tests/browser (CTest: browser_player runs player.test.mjs, the HTML
+# player; browser_authoring runs authoring.test.mjs, `mib serve`; label "browser").
 # Installs playwright-core into tests/browser/node_modules on first use (npm ci). Exits 77 (skipped)
 # when node, npm or Chromium is missing; scripts/setup.sh installs them (nodejs npm chromium).
-#   MIB_BIN=build/tools/mib bash tests/browser/run.sh
+#   MIB_BIN=build/tools/mib bash tests/browser/run.sh [TEST.mjs]   (default: player.test.mjs)
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 chromium=${MIB_CHROMIUM:-/usr/bin/chromium}
+test_file=${1:-player.test.mjs}
+if [[ ! -f $here/$test_file ]]; then
+  echo "run.sh: no test file $here/$test_file" >&2
+  exit 2
+fi
 
 if [[ -z ${MIB_BIN:-} ]]; then
   echo "run.sh: set MIB_BIN to the built mib binary" >&2
@@ -26,4 +32,4 @@ if [[ ! -d $here/node_modules/playwright-core ]]; then
   (cd "$here" && npm ci --no-audit --no-fund --silent)
 fi
 export MIB_CHROMIUM=$chromium
-exec node "$here/player.test.mjs"
+exec node "$here/$test_file"

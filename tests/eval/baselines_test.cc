@@ -37,8 +37,8 @@ struct Fixture {
   InBetweenBatch batch(int n) const {
     InBetweenBatch batch;
     batch.skeleton = &skeleton;
-    batch.requests.push_back({context, &target, n});
-    batch.requests.push_back({context, &target, 1});
+    batch.requests.push_back({context, &target, n, {}});
+    batch.requests.push_back({context, &target, 1, {}});
     return batch;
   }
 };

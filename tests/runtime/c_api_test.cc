@@ -1,9 +1,9 @@
-// The C API on a random model of the test biped: the whole cycle and every error path.
+// The C API on a random model of the test biped: the whole cycle, partial targets and end
+// effectors, and every error path.
 #include <gtest/gtest.h>
-
-#include <cmath>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -79,6 +79,136 @@ TEST(CApi, StartsStepsToTheKeyAndReturnsPoses) {
                 target_translations[static_cast<size_t>(i)], 1e-3);
   const float dot = out_rotations[0] * target_rotations[0] + out_rotations[2] * target_rotations[2];
   EXPECT_NEAR(std::abs(dot), 1.0f, 1e-5f);
+  mib_destroy(c);
+}
+
+// The test biped in a walking pose with bent knees (clip units: centimetres), `forward` cm along
+// +Z: joints x 4 rotation floats and joints x 3 translations.
+void bent_pose(mib_character* c, float forward, std::vector<float>* rotations,
+               std::vector<float>* translations) {
+  const int joints = mib_joint_count(c);
+  rotations->assign(static_cast<size_t>(4 * joints), 0.0f);
+  translations->assign(static_cast<size_t>(3 * joints), 0.0f);
+  ASSERT_EQ(mib_rest_pose(c, rotations->data(), translations->data()), MIB_OK);
+  auto set = [&](const char* name, const Quat& q) {
+    for (int j = 0; j < joints; ++j) {
+      if (std::string(mib_joint_name(c, j)) != name) continue;
+      (*rotations)[static_cast<size_t>(4 * j)] = static_cast<float>(q.w());
+      (*rotations)[static_cast<size_t>(4 * j + 1)] = static_cast<float>(q.x());
+      (*rotations)[static_cast<size_t>(4 * j + 2)] = static_cast<float>(q.y());
+      (*rotations)[static_cast<size_t>(4 * j + 3)] = static_cast<float>(q.z());
+    }
+  };
+  set("Hips", quat_from_yaw(kPi / 2));
+  for (const char* up : {"LeftUpLeg", "RightUpLeg"}) set(up, quat_from_axis_angle(2, -0.25));
+  for (const char* knee : {"LeftLeg", "RightLeg"}) set(knee, quat_from_axis_angle(2, 0.5));
+  (*translations)[1] = 85.0f;
+  (*translations)[2] = forward;
+}
+
+int joint_named(mib_character* c, const char* name) {
+  for (int j = 0; j < mib_joint_count(c); ++j) {
+    if (std::string(mib_joint_name(c, j)) == name) return j;
+  }
+  return -1;
+}
+
+TEST(CApi, PartialTargetsAndEffectorsAreReachedWithinAMillimetre) {
+  const ModelFile file;
+  mib_character* c = nullptr;
+  ASSERT_EQ(mib_create(file.path.c_str(), &c), MIB_OK) << mib_last_error();
+  const int joints = mib_joint_count(c);
+  ASSERT_EQ(mib_effector_count(c), 4);
+  EXPECT_STREQ(mib_joint_name(c, mib_effector_joint(c, 0)), "LeftHand");
+  EXPECT_EQ(mib_effector_joint(c, 4), -1);
+  std::vector<float> context_rotations, context_translations;
+  for (int f = 0; f < 5; ++f) {
+    std::vector<float> r, t;
+    bent_pose(c, 3.0f * static_cast<float>(f), &r, &t);
+    context_rotations.insert(context_rotations.end(), r.begin(), r.end());
+    context_translations.insert(context_translations.end(), t.begin(), t.end());
+  }
+  ASSERT_EQ(mib_start(c, context_rotations.data(), context_translations.data(), 5), MIB_OK)
+      << mib_last_error();
+
+  // The pose 1.2 m ahead; only the hips and the left foot pinned; the right hand at a point.
+  std::vector<float> rotations, translations;
+  bent_pose(c, 132.0f, &rotations, &translations);
+  const int pinned[2] = {joint_named(c, "Hips"), joint_named(c, "LeftFoot")};
+  ASSERT_EQ(
+      mib_set_partial_target(c, rotations.data(), translations.data(), pinned, 2, 30, nullptr),
+      MIB_OK)
+      << mib_last_error();
+  std::vector<float> target_positions(static_cast<size_t>(3 * joints));
+  {
+    // Where the key's joints are: a start from the key pose alone.
+    mib_character* probe = nullptr;
+    ASSERT_EQ(mib_create(file.path.c_str(), &probe), MIB_OK);
+    ASSERT_EQ(mib_start(probe, rotations.data(), translations.data(), 1), MIB_OK);
+    ASSERT_EQ(mib_get_positions(probe, target_positions.data()), MIB_OK);
+    mib_destroy(probe);
+  }
+  const int hand = joint_named(c, "RightHand");
+  const float point[3] = {target_positions[static_cast<size_t>(3 * hand)] + 5.0f,
+                          target_positions[static_cast<size_t>(3 * hand + 1)] + 15.0f,
+                          target_positions[static_cast<size_t>(3 * hand + 2)] + 10.0f};
+  ASSERT_EQ(mib_set_effector_target(c, hand, point), MIB_OK) << mib_last_error();
+  std::vector<float> positions(static_cast<size_t>(3 * joints));
+  while (mib_frames_to_target(c) > 0) {
+    ASSERT_EQ(mib_step(c), MIB_OK) << mib_last_error();
+    ASSERT_EQ(mib_get_positions(c, positions.data()), MIB_OK);
+    for (float p : positions) ASSERT_TRUE(std::isfinite(p));
+  }
+  auto distance_cm = [&](int joint, const float* target) {
+    double sum = 0.0;
+    for (int i = 0; i < 3; ++i) {
+      const double d = positions[static_cast<size_t>(3 * joint + i)] - target[i];
+      sum += d * d;
+    }
+    return std::sqrt(sum);
+  };
+  EXPECT_LT(distance_cm(hand, point), 0.1);  // 1 mm
+  for (int j : pinned) {
+    EXPECT_LT(distance_cm(j, target_positions.data() + 3 * j), 0.1) << mib_joint_name(c, j);
+  }
+  double position = -1.0, rotation = -1.0, effector = -1.0;
+  ASSERT_EQ(mib_last_reach_error(c, &position, &rotation, &effector), MIB_OK);
+  EXPECT_GT(effector, 0.0);  // centimetres, before the correction
+  EXPECT_GE(position, 0.0);
+  EXPECT_GE(rotation, 0.0);
+  EXPECT_EQ(mib_last_reach_error(c, nullptr, nullptr, nullptr), MIB_OK);
+
+  // Errors: not an effector, not finite, no target ahead, a joint that cannot be pinned.
+  bent_pose(c, 200.0f, &rotations, &translations);
+  ASSERT_EQ(
+      mib_set_partial_target(c, rotations.data(), translations.data(), nullptr, 0, 20, nullptr),
+      MIB_OK)
+      << mib_last_error();
+  EXPECT_EQ(mib_set_effector_target(c, joint_named(c, "Head"), point), MIB_ERROR_ARGUMENT);
+  EXPECT_NE(std::string(mib_last_error()).find("not an end effector"), std::string::npos)
+      << mib_last_error();
+  const float bad[3] = {0.0f, std::nanf(""), 0.0f};
+  EXPECT_EQ(mib_set_effector_target(c, hand, bad), MIB_ERROR_ARGUMENT);
+  EXPECT_NE(std::string(mib_last_error()).find("not finite"), std::string::npos);
+  const float far[3] = {0.0f, 5000.0f, 0.0f};
+  EXPECT_EQ(mib_set_effector_target(c, hand, far), MIB_ERROR_ARGUMENT);
+  EXPECT_NE(std::string(mib_last_error()).find("cannot reach"), std::string::npos);
+  EXPECT_EQ(mib_set_effector_target(c, hand, nullptr), MIB_ERROR_ARGUMENT);
+  const int head = joint_named(c, "Head");
+  EXPECT_EQ(mib_set_partial_target(c, rotations.data(), translations.data(), &head, 1, 20, nullptr),
+            MIB_ERROR_ARGUMENT);
+  EXPECT_NE(std::string(mib_last_error())
+                .find("cannot be pinned (the root bone and the end "
+                      "effectors can: Hips, LeftHand"),
+            std::string::npos)
+      << mib_last_error();
+  EXPECT_EQ(
+      mib_set_partial_target(c, rotations.data(), translations.data(), nullptr, 1, 20, nullptr),
+      MIB_ERROR_ARGUMENT);
+  while (mib_frames_to_target(c) > 0) ASSERT_EQ(mib_step(c), MIB_OK);
+  EXPECT_EQ(mib_set_effector_target(c, hand, point), MIB_ERROR_STATE);
+  EXPECT_EQ(mib_effector_count(nullptr), 0);
+  EXPECT_EQ(mib_last_reach_error(nullptr, &position, nullptr, nullptr), MIB_ERROR_ARGUMENT);
   mib_destroy(c);
 }
 

@@ -1,5 +1,7 @@
 // The in-betweening controller with a random model of the test biped: determinism, arrival at
-// keyframes, stability over a minute of random keyframes, no allocation per step, and its errors.
+// keyframes, stability over a minute of random keyframes, no allocation per step, and its errors;
+// partial keys (pinned root bone and feet, hands at points) met within a millimetre, eased in,
+// without knee flips, and their errors.
 // The replaced global allocation functions below pair malloc with free, which GCC cannot see
 // through once std::allocator inlines them.
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
@@ -8,7 +10,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstdlib>
 #include <new>
 #include <random>
@@ -156,6 +160,271 @@ TEST(InBetweeningController, RejectsBadRequests) {
   EXPECT_NE(error.find("style"), std::string::npos) << error;
 }
 
+// Partial keys. The swinging walker's legs are nearly straight, which the two-bone solver keeps
+// a little away from (0.1% of the leg); with bent knees a pinned foot is met exactly.
+MotionSequence bent_knee_walk(const RuntimeModel& model, int frames) {
+  Clip clip = test::make_swinging_walker(frames, 30.0);
+  for (const char* side : {"Left", "Right"}) {
+    const size_t up = static_cast<size_t>(clip.skeleton.find(std::string(side) + "UpLeg"));
+    const size_t knee = static_cast<size_t>(clip.skeleton.find(std::string(side) + "Leg"));
+    for (Pose& pose : clip.frames) {
+      pose.rotations[up] = (pose.rotations[up] * quat_from_axis_angle(2, -0.25)).normalized();
+      pose.rotations[knee] = quat_from_axis_angle(2, 0.5);
+    }
+  }
+  return test::build_sequence(clip, model.profile);
+}
+
+size_t joint_of(const InBetweeningController& c, const char* name) {
+  return static_cast<size_t>(c.skeleton().find(name));
+}
+
+void expect_plausible(const InBetweeningController& c, const GlobalPose& pose) {
+  ASSERT_TRUE(pose_finite(pose));
+  const int root = c.skeleton().find(c.profile().root_bone);
+  for (int j = root + 1; j < c.skeleton().num_joints(); ++j) {
+    const size_t parent = static_cast<size_t>(c.skeleton().joint(j).parent);
+    EXPECT_NEAR((pose.positions[static_cast<size_t>(j)] - pose.positions[parent]).norm(),
+                c.skeleton().joint(j).offset.norm(), 1e-9)
+        << c.skeleton().joint(j).name;
+  }
+}
+
+// The unit normal of the plane a limb bends in (hip, knee, foot).
+Vec3 bend_normal(const GlobalPose& p, size_t top, size_t mid, size_t end) {
+  return (p.positions[end] - p.positions[top])
+      .cross(p.positions[mid] - p.positions[top])
+      .normalized();
+}
+
+TEST(InBetweeningController, PartialKeyMeetsItsRootFootAndHandWithinAMillimetre) {
+  const Fixture f;
+  const MotionSequence walk = bent_knee_walk(f.model, 150);
+  InBetweeningController controller(f.model);
+  std::string error;
+  ASSERT_TRUE(controller.start(walk, 40, &error)) << error;
+  KeyPose key = key_pose_at_frame(walk, f.model.bone_joints, 100);
+  key.partial = true;
+  key.pin_root_bone = true;
+  const size_t foot = joint_of(controller, "LeftFoot");
+  const size_t hand = joint_of(controller, "RightHand");
+  const size_t hips = joint_of(controller, "Hips");
+  EffectorTarget foot_target{static_cast<int>(foot), key.pose.positions[foot], true,
+                             key.pose.rotations[foot]};
+  EffectorTarget hand_target{static_cast<int>(hand),
+                             key.pose.positions[hand] + Vec3(0.05, 0.15, 0.1), false,
+                             Quat::Identity()};
+  key.effectors = {foot_target, hand_target};
+  ASSERT_TRUE(controller.set_target(key, 30, {}, &error)) << error;
+  std::vector<double> hand_offsets;  // how far the shown hand is moved off the predicted one
+  while (controller.has_target()) {
+    controller.step();
+    expect_plausible(controller, controller.pose());
+    if (controller.has_target()) {
+      hand_offsets.push_back(
+          (controller.pose().positions[hand] - controller.state_pose().positions[hand]).norm());
+    }
+  }
+  for (const GlobalPose* pose : {&controller.pose(), &controller.state_pose()}) {
+    EXPECT_LT((pose->positions[foot] - foot_target.position).norm(), 1e-3);
+    EXPECT_LT(quat_angle_between(pose->rotations[foot], foot_target.rotation), 1e-6);
+    EXPECT_LT((pose->positions[hand] - hand_target.position).norm(), 1e-3);
+    EXPECT_LT((pose->positions[hips] - key.pose.positions[hips]).norm(), 1e-9);
+    EXPECT_LT(quat_angle_between(pose->rotations[hips], key.pose.rotations[hips]), 1e-6);
+  }
+  const ReachError& reach = controller.last_reach_error();
+  EXPECT_EQ(reach.pinned, 2);  // the root bone and the foot
+  EXPECT_EQ(reach.effectors, 2);
+  EXPECT_GT(reach.effector_m, 1e-3);  // the prediction alone does not get there
+  EXPECT_GE(reach.effector_max_m, reach.effector_m);
+  EXPECT_LT(reach.residual_m, 1e-3);
+  // The correction eases in over the last quarter of the segment: nothing before it, a small
+  // first step, no jump between frames.
+  ASSERT_EQ(hand_offsets.size(), 29u);
+  const double largest = *std::max_element(hand_offsets.begin(), hand_offsets.end());
+  EXPECT_GT(largest, 0.0);
+  for (size_t i = 0; i < hand_offsets.size(); ++i) {
+    const int left = 29 - static_cast<int>(i);
+    if (left >= 8) {
+      EXPECT_LT(hand_offsets[i], 1e-12) << i;
+    }
+    if (i > 0) {
+      EXPECT_LT(hand_offsets[i] - hand_offsets[i - 1], 0.5 * largest) << i;
+    }
+  }
+  EXPECT_LT(hand_offsets[29 - 7], 0.1 * largest);
+}
+
+TEST(InBetweeningController, PinsTheFootOfAStraightLeg) {
+  // The swinging walker's legs are straight to 0.002%: beyond what the solver stretches a limb
+  // to (99.9%), so the foot is met to within 0.1% of the leg (0.8 mm) rather than exactly.
+  const Fixture f;
+  InBetweeningController controller(f.model);
+  std::string error;
+  ASSERT_TRUE(controller.start(f.sequence, 40, &error)) << error;
+  KeyPose key = key_pose_at_frame(f.sequence, f.model.bone_joints, 100);
+  key.partial = true;
+  key.pin_root_bone = true;
+  const size_t foot = joint_of(controller, "RightFoot");
+  key.effectors = {
+      {static_cast<int>(foot), key.pose.positions[foot], true, key.pose.rotations[foot]}};
+  ASSERT_TRUE(controller.set_target(key, 30, {}, &error)) << error;
+  while (controller.has_target()) controller.step();
+  EXPECT_LT((controller.pose().positions[foot] - key.pose.positions[foot]).norm(), 1e-3);
+  EXPECT_LT(controller.last_reach_error().residual_m, 1e-3);
+}
+
+TEST(InBetweeningController, PartialKeyWithoutAPoseTakesTheCharactersOwn) {
+  const Fixture f;
+  const MotionSequence walk = bent_knee_walk(f.model, 150);
+  InBetweeningController controller(f.model);
+  std::string error;
+  ASSERT_TRUE(controller.start(walk, 40, &error)) << error;
+  const size_t foot = joint_of(controller, "RightFoot");
+  KeyPose key;
+  key.partial = true;
+  key.root = controller.root();
+  key.root.position += 1.2 * key.root.forward();
+  // Where the right foot is now, moved with the root, a little higher and to the side.
+  EffectorTarget target;
+  target.joint = static_cast<int>(foot);
+  target.position =
+      controller.state_pose().positions[foot] + 1.2 * key.root.forward() + Vec3(0.0, 0.1, 0.0);
+  key.effectors = {target};
+  ASSERT_TRUE(controller.set_target(key, 40, {}, &error)) << error;
+  while (controller.has_target()) {
+    controller.step();
+    expect_plausible(controller, controller.pose());
+  }
+  EXPECT_LT((controller.pose().positions[foot] - target.position).norm(), 1e-3);
+  EXPECT_EQ(controller.last_reach_error().pinned, 0);
+  EXPECT_EQ(controller.last_reach_error().effectors, 1);
+  EXPECT_LT(controller.last_reach_error().residual_m, 1e-3);
+}
+
+TEST(InBetweeningController, KneesDoNotFlipWhileTheCorrectionBlendsIn) {
+  const Fixture f;
+  const MotionSequence walk = bent_knee_walk(f.model, 150);
+  InBetweeningController controller(f.model);
+  std::string error;
+  ASSERT_TRUE(controller.start(walk, 40, &error)) << error;
+  KeyPose key = key_pose_at_frame(walk, f.model.bone_joints, 90);
+  key.partial = true;
+  const size_t foot = joint_of(controller, "LeftFoot");
+  const size_t knee = joint_of(controller, "LeftLeg");
+  const size_t hip = joint_of(controller, "LeftUpLeg");
+  EffectorTarget target{static_cast<int>(foot), key.pose.positions[foot] + Vec3(0.1, 0.12, 0.05),
+                        false, Quat::Identity()};
+  key.effectors = {target};
+  ASSERT_TRUE(controller.set_target(key, 40, {}, &error)) << error;
+  Vec3 previous = bend_normal(controller.pose(), hip, knee, foot);
+  while (controller.has_target()) {
+    controller.step();
+    const Vec3 shown = bend_normal(controller.pose(), hip, knee, foot);
+    if (controller.has_target()) {
+      EXPECT_GT(shown.dot(bend_normal(controller.state_pose(), hip, knee, foot)), 0.0)
+          << controller.frame();
+    }
+    EXPECT_GT(shown.dot(previous), 0.5) << controller.frame();
+    previous = shown;
+  }
+  EXPECT_LT((controller.pose().positions[foot] - target.position).norm(), 1e-3);
+}
+
+TEST(InBetweeningController, FullKeyWithAnEffectorMeetsBoth) {
+  const Fixture f;
+  const MotionSequence walk = bent_knee_walk(f.model, 150);
+  InBetweeningController controller(f.model);
+  std::string error;
+  ASSERT_TRUE(controller.start(walk, 40, &error)) << error;
+  KeyPose key = key_pose_at_frame(walk, f.model.bone_joints, 100);
+  const size_t hand = joint_of(controller, "LeftHand");
+  const EffectorTarget target{static_cast<int>(hand), key.pose.positions[hand] + Vec3(0, 0.2, 0),
+                              false, Quat::Identity()};
+  key.effectors = {target};
+  ASSERT_TRUE(controller.set_target(key, 30, {}, &error)) << error;
+  while (controller.has_target()) controller.step();
+  EXPECT_LT((controller.pose().positions[hand] - target.position).norm(), 1e-3);
+  // (The biped's hand hangs from the spine, whose turn moves the head and the other arm.)
+  for (const char* name : {"Hips", "Spine", "LeftFoot", "RightFoot"}) {
+    const size_t j = joint_of(controller, name);
+    EXPECT_LT((controller.pose().positions[j] - key.pose.positions[j]).norm(), 1e-9) << name;
+  }
+  EXPECT_EQ(controller.last_reach_error().pinned, static_cast<int>(f.model.bone_joints.size()));
+  EXPECT_EQ(controller.last_reach_error().effectors, 1);
+  EXPECT_GT(controller.last_reach_error().effector_m, 0.0);
+}
+
+TEST(InBetweeningController, RejectsBadEffectorsAndKeepsItsTarget) {
+  const Fixture f;
+  InBetweeningController controller(f.model);
+  std::string error;
+  ASSERT_TRUE(controller.start(f.sequence, 40, &error)) << error;
+  EffectorTarget hand{static_cast<int>(joint_of(controller, "LeftHand")), Vec3(0, 1, 0), false,
+                      Quat::Identity()};
+  EXPECT_FALSE(controller.set_effector(hand, &error));
+  EXPECT_NE(error.find("no keyframe ahead"), std::string::npos) << error;
+  const KeyPose good = key_pose_at_frame(f.sequence, f.model.bone_joints, 100);
+  auto expect_rejected = [&](const KeyPose& key, const std::string& fragment) {
+    EXPECT_FALSE(controller.set_target(key, 20, {}, &error)) << fragment;
+    EXPECT_NE(error.find(fragment), std::string::npos) << error;
+  };
+  KeyPose key = good;
+  key.effectors = {{static_cast<int>(joint_of(controller, "Head")), Vec3::Zero()}};
+  expect_rejected(key, "is not an end effector of the model (its end effectors: LeftHand, ");
+  key.effectors = {hand, hand};
+  expect_rejected(key, "given twice");
+  key.effectors = {hand, {static_cast<int>(joint_of(controller, "RightHand")), Vec3(0, 1, 0)}};
+  expect_rejected(key, "cannot both be constrained");
+  key.effectors = {{hand.joint, Vec3(0, std::nan(""), 0)}};
+  expect_rejected(key, "not finite");
+  key.effectors = {
+      {hand.joint, good.pose.positions[static_cast<size_t>(hand.joint)] + Vec3(0.0, 3.0, 0.0)}};
+  expect_rejected(key, "effector LeftHand cannot reach its target: ");
+  key = good;
+  key.pin_root_bone = true;
+  expect_rejected(key, "pin_root_bone is for partial keys");
+  key = KeyPose();
+  expect_rejected(key, "the keyframe pose has 0 joints");  // a full key needs its pose
+  key.partial = true;
+  key.root.position = Vec3(std::nan(""), 0, 0);
+  expect_rejected(key, "root is not finite");
+
+  // A rejected effector leaves the key as it was.
+  ASSERT_TRUE(controller.set_target(good, 20, {}, &error)) << error;
+  EXPECT_FALSE(controller.set_effector({hand.joint, Vec3(0, 50, 0)}, &error));
+  EXPECT_NE(error.find("cannot reach"), std::string::npos) << error;
+  const EffectorTarget reachable{
+      hand.joint, good.pose.positions[static_cast<size_t>(hand.joint)] + Vec3(0.0, 0.1, 0.0)};
+  ASSERT_TRUE(controller.set_effector(reachable, &error)) << error;
+  while (controller.has_target()) controller.step();
+  EXPECT_LT(
+      (controller.pose().positions[static_cast<size_t>(hand.joint)] - reachable.position).norm(),
+      1e-3);
+  EXPECT_EQ(controller.last_reach_error().effectors, 1);
+}
+
+TEST(InBetweeningController, StepAllocatesNothingTowardAPartialKey) {
+  const Fixture f;
+  const MotionSequence walk = bent_knee_walk(f.model, 150);
+  InBetweeningController controller(f.model);
+  std::string error;
+  ASSERT_TRUE(controller.start(walk, 40, &error)) << error;
+  KeyPose key = key_pose_at_frame(walk, f.model.bone_joints, 100);
+  key.partial = true;
+  key.pin_root_bone = true;
+  const size_t foot = joint_of(controller, "RightFoot");
+  const size_t hand = joint_of(controller, "LeftHand");
+  key.effectors = {
+      {static_cast<int>(foot), key.pose.positions[foot], true, key.pose.rotations[foot]},
+      {static_cast<int>(hand), key.pose.positions[hand] + Vec3(0, 0.1, 0)}};
+  ASSERT_TRUE(controller.set_target(key, 40, {}, &error)) << error;
+  controller.step();  // first-use buffers
+  const long long before = g_allocations.load();
+  while (controller.has_target()) controller.step();  // the blend-in and the arrival
+  EXPECT_EQ(g_allocations.load() - before, 0);
+}
+
 TEST(SequenceGenerator, RunsEverySegmentAndChecksKeyOrder) {
   const Fixture f;
   InBetweeningController controller(f.model);
@@ -180,6 +449,7 @@ TEST(SequenceGenerator, RunsEverySegmentAndChecksKeyOrder) {
   keys[2].frame = 50;
   EXPECT_FALSE(generate_sequence(&controller, f.sequence, 30, keys, &out, &error));
   EXPECT_EQ(error, "key 3 is at frame 50, which is not after key 2 (frame 50)");
+  EXPECT_EQ(out.failed_key, 2);
   EXPECT_FALSE(generate_sequence(&controller, f.sequence, 30, {}, &out, &error));
 }
 

@@ -1,5 +1,5 @@
 // The crowd stepper: its characters move like the same controllers stepped one by one, with one
-// thread or several, float32 or 16-bit weights, with and without expert skipping.
+// thread or several, float32, 16-bit or int8 weights, with and without expert skipping.
 #include "mib/runtime/crowd.h"
 
 #include <gtest/gtest.h>
@@ -37,7 +37,8 @@ TEST(Crowd, MovesLikeControllersSteppedOneByOne) {
   for (const MoeOptions& network :
        {MoeOptions{}, MoeOptions{.skip_gate_below = 0.2f},
         MoeOptions{.skip_gate_below = 0.2f, .weights = WeightPrecision::kFloat16},
-        MoeOptions{.weights = WeightPrecision::kBFloat16, .simd = false}}) {
+        MoeOptions{.weights = WeightPrecision::kBFloat16, .simd = false},
+        MoeOptions{.skip_gate_below = 0.2f, .weights = WeightPrecision::kInt8}}) {
     for (int threads : {1, 3}) {
       CrowdOptions options;
       options.controller.network = network;

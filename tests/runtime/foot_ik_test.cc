@@ -1,4 +1,5 @@
-// Two-bone IK and foot locking.
+// Two-bone IK and foot locking: which sensors are feet, locking, lowering the body for a locked
+// foot out of reach, letting go.
 #include "mib/runtime/foot_ik.h"
 
 #include <gtest/gtest.h>
@@ -65,7 +66,7 @@ struct LockFixture {
 
 TEST(FootLocker, FindsTheFeetAndLocksThemWhileInContact) {
   LockFixture f;
-  FootLocker locker(f.skeleton, f.sensors, 0, &f.assembler);
+  FootLocker locker(f.skeleton, test::biped_feature_profile(), f.sensors, &f.assembler);
   ASSERT_EQ(locker.num_feet(), 2);  // hands are not feet
   EXPECT_EQ(f.skeleton.joint(f.sensors[static_cast<size_t>(locker.foot_sensor(0))].joint).name,
             "LeftFoot");
@@ -102,9 +103,71 @@ TEST(FootLocker, FindsTheFeetAndLocksThemWhileInContact) {
   EXPECT_LT((locker.sensor_position(pose, 0) - free_foot).norm(), 1e-12);
 }
 
+TEST(FootLocker, FindsTheFeetOfASkeletonWhoseRestPoseDoesNotStand) {
+  // Like Bandai Namco's skeleton: every offset along X, so the zero-rotation pose lies flat and
+  // the feet are no lower than the hands.
+  LockFixture f;
+  for (int j = 1; j < f.skeleton.num_joints(); ++j) {
+    Joint& joint = f.skeleton.mutable_joint(j);
+    joint.offset = Vec3(joint.offset.norm(), 0.0, 0.0);
+  }
+  const FootLocker locker(f.skeleton, test::biped_feature_profile(), f.sensors, &f.assembler);
+  ASSERT_EQ(locker.num_feet(), 2);
+  EXPECT_EQ(f.skeleton.joint(f.sensors[static_cast<size_t>(locker.foot_sensor(1))].joint).name,
+            "RightFoot");
+  EXPECT_TRUE(
+      is_foot_joint(f.skeleton, test::biped_feature_profile(), f.skeleton.find("LeftFoot")));
+  EXPECT_FALSE(
+      is_foot_joint(f.skeleton, test::biped_feature_profile(), f.skeleton.find("LeftHand")));
+  EXPECT_FALSE(is_foot_joint(f.skeleton, test::biped_feature_profile(), 0));
+}
+
+TEST(FootLocker, LowersTheBodyRatherThanDragALockedFootOutOfReach) {
+  for (const double max_drop : {0.1, 0.0}) {
+    LockFixture f;
+    FootLocker locker(f.skeleton, test::biped_feature_profile(), f.sensors, &f.assembler);
+    locker.max_hip_drop = max_drop;
+    Pose local = rest_pose(f.skeleton);
+    for (const char* side : {"Left", "Right"}) {  // knees nearly straight
+      local.rotations[static_cast<size_t>(f.skeleton.find(std::string(side) + "UpLeg"))] =
+          quat_from_axis_angle(2, -0.1);
+      local.rotations[static_cast<size_t>(f.skeleton.find(std::string(side) + "Leg"))] =
+          quat_from_axis_angle(2, 0.2);
+    }
+    local.translations[0] = Vec3(0.0, 0.80, 0.0);
+    GlobalPose pose = forward_kinematics(f.skeleton, local);
+    locker.reset(pose);
+    const Vec3 planted = locker.sensor_position(pose, 0);
+    const std::vector<float> contacts = {0.0f, 0.0f, 1.0f, 0.0f};  // left foot down
+    double drop = 0.0;
+    for (int step = 1; step <= 20; ++step) {
+      // The body walks on along -X (its facing) and the left leg could no longer reach.
+      local.translations[0] = Vec3(-0.012 * step, 0.80, 0.0);
+      pose = forward_kinematics(f.skeleton, local);
+      const Vec3 hips_before = pose.positions[0];
+      locker.apply(contacts, &pose);
+      drop = std::max(drop, hips_before.y() - pose.positions[0].y());
+      for (int j = 1; j < f.skeleton.num_joints(); ++j) {
+        const size_t p = static_cast<size_t>(f.skeleton.joint(j).parent);
+        EXPECT_NEAR((pose.positions[static_cast<size_t>(j)] - pose.positions[p]).norm(),
+                    f.skeleton.joint(j).offset.norm(), 1e-9);
+      }
+    }
+    const double slid = (locker.sensor_position(pose, 0) - planted).norm();
+    if (max_drop > 0.0) {
+      EXPECT_GT(drop, 0.005);
+      EXPECT_NEAR(locker.hip_drop(), drop, 1e-12);
+      EXPECT_LT(slid, 1e-6);
+    } else {
+      EXPECT_EQ(drop, 0.0);
+      EXPECT_GT(slid, 0.01);  // dragged along
+    }
+  }
+}
+
 TEST(FootLocker, LetsGoOfTargetsTooFarAway) {
   LockFixture f;
-  FootLocker locker(f.skeleton, f.sensors, 0, &f.assembler);
+  FootLocker locker(f.skeleton, test::biped_feature_profile(), f.sensors, &f.assembler);
   Pose local = rest_pose(f.skeleton);
   GlobalPose pose = forward_kinematics(f.skeleton, local);
   locker.reset(pose);

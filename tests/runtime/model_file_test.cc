@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -188,15 +189,24 @@ TEST_P(PrecisionTest, RoundTripEqualsRoundedModel) {
   EXPECT_EQ(read.precision, precision);
   expect_models_equal(rounded, read);
 
-  // Within half an ulp of the format (weights here are normal numbers in both formats).
+  // Within half an ulp of the format (weights here are normal numbers in both formats); int8:
+  // within half a step (the row's largest magnitude / 254), the largest one exact.
   const double half_ulp = precision == WeightPrecision::kFloat16    ? std::ldexp(1.0, -11)
                           : precision == WeightPrecision::kBFloat16 ? std::ldexp(1.0, -8)
                                                                     : 0.0;
   const Eigen::MatrixXf& original = model.weights.main[1].experts[2].weight;
   const Eigen::MatrixXf& stored = read.weights.main[1].experts[2].weight;
-  for (Eigen::Index i = 0; i < original.size(); ++i) {
-    const double w = original.data()[i];
-    EXPECT_LE(std::abs(stored.data()[i] - w), half_ulp * std::abs(w)) << i;
+  for (Eigen::Index r = 0; r < original.rows(); ++r) {
+    const double range = original.row(r).cwiseAbs().maxCoeff();
+    if (precision == WeightPrecision::kInt8) {
+      EXPECT_EQ(stored.row(r).cwiseAbs().maxCoeff(), range);
+    }
+    for (Eigen::Index c = 0; c < original.cols(); ++c) {
+      const double w = original(r, c);
+      const double bound = precision == WeightPrecision::kInt8 ? range / 254.0 * (1.0 + 1e-6)
+                                                               : half_ulp * std::abs(w);
+      EXPECT_LE(std::abs(stored(r, c) - w), bound) << r << " " << c;
+    }
   }
   // Rounding twice changes nothing; writing the rounded model gives the same file.
   RuntimeModel twice = rounded;
@@ -207,7 +217,7 @@ TEST_P(PrecisionTest, RoundTripEqualsRoundedModel) {
 
 INSTANTIATE_TEST_SUITE_P(Precisions, PrecisionTest,
                          ::testing::Values(WeightPrecision::kFloat32, WeightPrecision::kFloat16,
-                                           WeightPrecision::kBFloat16),
+                                           WeightPrecision::kBFloat16, WeightPrecision::kInt8),
                          [](const auto& param) {
                            return std::string(precision_name(param.param));
                          });
@@ -219,6 +229,37 @@ TEST_F(ModelFileTest, SixteenBitFilesAreAboutHalfTheSize) {
   const size_t bf16 = write_bytes(model, WeightPrecision::kBFloat16).size();
   EXPECT_EQ(f16, bf16);
   EXPECT_LT(f16, f32 * 6 / 10);
+  const size_t int8 = write_bytes(model, WeightPrecision::kInt8).size();
+  EXPECT_LT(int8, f16 * 7 / 10);  // codes, plus a range per row
+}
+
+// The last layer's codes, ranges and bias sit just before the metadata and the checksum.
+TEST_F(ModelFileTest, Int8CodesAndRangesAreChecked) {
+  const RuntimeModel model = small_model();
+  const std::vector<uint8_t> bytes = write_bytes(model, WeightPrecision::kInt8);
+  const DenseLayer& last = model.weights.main.back().experts.back();
+  const size_t rows = static_cast<size_t>(last.weight.rows());
+  const size_t ranges = bytes.size() - 4 - 4 - model.metadata_json.size() - 8 * rows;
+  const size_t codes = ranges - rows * static_cast<size_t>(last.weight.cols());
+  float range = 0.0f;
+  std::memcpy(&range, &bytes[ranges], sizeof(float));  // little-endian hosts (x86-64, arm64)
+  EXPECT_EQ(range, last.weight.row(0).cwiseAbs().maxCoeff());
+  std::string error;
+  ASSERT_TRUE(parses(bytes, &error)) << error;
+
+  std::vector<uint8_t> damaged = bytes;
+  damaged[codes] = 0x80;
+  fix_checksum(&damaged);
+  EXPECT_FALSE(parses(damaged, &error));
+  EXPECT_NE(error.find("has the int8 code -128"), std::string::npos) << error;
+  for (float bad :
+       {-1.0f, std::numeric_limits<float>::infinity(), std::numeric_limits<float>::quiet_NaN()}) {
+    damaged = bytes;
+    std::memcpy(&damaged[ranges], &bad, sizeof(float));
+    fix_checksum(&damaged);
+    EXPECT_FALSE(parses(damaged, &error));
+    EXPECT_NE(error.find("row 0 has the range"), std::string::npos) << error;
+  }
 }
 
 TEST_F(ModelFileTest, HeaderIsSelfDescribing) {
@@ -270,7 +311,8 @@ TEST_F(ModelFileTest, UnsupportedVersionIsAnError) {
 }
 
 TEST_F(ModelFileTest, TruncationAtAnyByteIsAnError) {
-  for (WeightPrecision precision : {WeightPrecision::kFloat32, WeightPrecision::kFloat16}) {
+  for (WeightPrecision precision :
+       {WeightPrecision::kFloat32, WeightPrecision::kFloat16, WeightPrecision::kInt8}) {
     const std::vector<uint8_t> bytes = write_bytes(small_model(), precision);
     for (size_t size = 0; size < bytes.size(); ++size) {
       const std::vector<uint8_t> cut(bytes.begin(), bytes.begin() + static_cast<long>(size));
@@ -314,24 +356,26 @@ TEST_F(ModelFileTest, FlippedBytesFailTheChecksum) {
 // With the checksum made to match, every corrupted 32-bit field (counts, sizes, codes) must be
 // rejected or read without reading out of bounds or allocating what the file cannot hold.
 TEST_F(ModelFileTest, CorruptFieldsWithValidChecksumNeverCrash) {
-  const std::vector<uint8_t> bytes = write_bytes(small_model(), WeightPrecision::kFloat16);
-  int rejected = 0;
-  for (uint32_t value : {0xFFFFFFFFu, 0x00010000u}) {
-    for (size_t i = 24; i + 4 <= bytes.size() - 4; ++i) {
-      std::vector<uint8_t> damaged = bytes;
-      for (int k = 0; k < 4; ++k) damaged[i + k] = static_cast<uint8_t>(value >> (8 * k));
-      fix_checksum(&damaged);
-      std::string error;
-      RuntimeModel model;
-      if (!parse_model(damaged.data(), damaged.size(), "m.mib", &model, &error)) {
-        ++rejected;
-        ASSERT_EQ(error.rfind("m.mib: ", 0), 0u) << error;
-      } else {
-        ASSERT_EQ(validate_model(model), "");
+  for (WeightPrecision precision : {WeightPrecision::kFloat16, WeightPrecision::kInt8}) {
+    const std::vector<uint8_t> bytes = write_bytes(small_model(), precision);
+    int rejected = 0;
+    for (uint32_t value : {0xFFFFFFFFu, 0x00010000u}) {
+      for (size_t i = 24; i + 4 <= bytes.size() - 4; ++i) {
+        std::vector<uint8_t> damaged = bytes;
+        for (int k = 0; k < 4; ++k) damaged[i + k] = static_cast<uint8_t>(value >> (8 * k));
+        fix_checksum(&damaged);
+        std::string error;
+        RuntimeModel model;
+        if (!parse_model(damaged.data(), damaged.size(), "m.mib", &model, &error)) {
+          ++rejected;
+          ASSERT_EQ(error.rfind("m.mib: ", 0), 0u) << error;
+        } else {
+          ASSERT_EQ(validate_model(model), "");
+        }
       }
     }
+    EXPECT_GT(rejected, 0);
   }
-  EXPECT_GT(rejected, 0);
 }
 
 TEST_F(ModelFileTest, AbsurdCountsAreRejectedBeforeAllocating) {
@@ -393,8 +437,8 @@ TEST_F(ModelFileTest, WriteReplacesAnExistingFile) {
 }
 
 TEST(PrecisionNameTest, NamesRoundTrip) {
-  for (WeightPrecision p :
-       {WeightPrecision::kFloat32, WeightPrecision::kFloat16, WeightPrecision::kBFloat16}) {
+  for (WeightPrecision p : {WeightPrecision::kFloat32, WeightPrecision::kFloat16,
+                            WeightPrecision::kBFloat16, WeightPrecision::kInt8}) {
     WeightPrecision back = WeightPrecision::kFloat32;
     ASSERT_TRUE(precision_from_name(precision_name(p), &back));
     EXPECT_EQ(back, p);

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <new>
 #include <vector>
@@ -169,8 +170,8 @@ test::TestModelShape skewed_shape() {
 
 std::vector<MoeOptions> every_option() {
   std::vector<MoeOptions> options;
-  for (WeightPrecision p :
-       {WeightPrecision::kFloat32, WeightPrecision::kFloat16, WeightPrecision::kBFloat16}) {
+  for (WeightPrecision p : {WeightPrecision::kFloat32, WeightPrecision::kFloat16,
+                            WeightPrecision::kBFloat16, WeightPrecision::kInt8}) {
     for (int isa : {0, 1, 2}) {  // portable, AVX2, AVX-512 where the processor has them
       for (float skip : {0.0f, 0.1f}) {
         options.push_back(
@@ -212,7 +213,9 @@ TEST(MoeNetworkTest, SingleExpertNeedsNoGating) {
     RuntimeModel rounded = model;
     round_weights(options.weights, &rounded);
     const Eigen::VectorXf x = test::make_test_input(model, 3);
-    EXPECT_LT(relative_error(run(network, x), reference_predict(rounded, x)), 1e-5);
+    // int8 also rounds each layer's input to 16 bits.
+    EXPECT_LT(relative_error(run(network, x), reference_predict(rounded, x)),
+              options.weights == WeightPrecision::kInt8 ? 2e-4 : 1e-5);
     ASSERT_EQ(network.gate().size(), 1);
     EXPECT_EQ(network.gate()[0], 1.0f);
   }
@@ -279,6 +282,64 @@ TEST(MoeNetworkTest, SixteenBitWeightsComputeTheRoundedModel) {
       EXPECT_GT(rounding, 1e-6);
     }
     EXPECT_LT(simd.streamed_weight_bytes(), float32.streamed_weight_bytes() * 6 / 10);
+  }
+}
+
+// int8 weights: the int8-rounded model up to the 16-bit rounding of each layer's input, and the
+// same bits from every kernel (the sums are exact integers). A wide hidden layer (600 > 516
+// inputs) takes the activations' narrower range.
+TEST(MoeNetworkTest, Int8WeightsComputeTheRoundedModel) {
+  for (int hidden : {19, 600}) {
+    test::TestModelShape shape = skewed_shape();
+    shape.hidden = hidden;
+    const RuntimeModel model = test::make_test_model(shape, 29);
+    RuntimeModel rounded = model;
+    round_weights(WeightPrecision::kInt8, &rounded);
+    MoeNetwork float32(rounded);
+    MoeNetwork unrounded(model);
+    MoeNetwork avx512(model, kFastMoeOptions);
+    MoeNetwork avx2(model, MoeOptions{.weights = WeightPrecision::kInt8, .avx512 = false});
+    MoeNetwork portable(model, MoeOptions{.weights = WeightPrecision::kInt8, .simd = false});
+    EXPECT_EQ(portable.kernel(), MoeKernel::kPortable);
+    EXPECT_STREQ(portable.kernel_name(), "portable-int8");
+    EXPECT_NE(avx2.kernel(), MoeKernel::kAvx512);
+    std::printf("[ info ] int8, hidden %d: kernels %s, %s and %s\n", hidden, avx512.kernel_name(),
+                avx2.kernel_name(), portable.kernel_name());
+    double worst_activation = 0.0, worst_rounding = 0.0;
+    for (uint32_t seed = 1; seed <= 8; ++seed) {
+      const Eigen::VectorXf x = test::make_test_input(model, seed);
+      const Eigen::VectorXf y = run(portable, x);
+      EXPECT_TRUE(bits_equal(run(avx2, x), y)) << seed;
+      EXPECT_TRUE(bits_equal(run(avx512, x), y)) << seed;
+      const Eigen::VectorXf expected = run(float32, x);
+      EXPECT_TRUE(bits_equal(avx512.blend(), float32.blend()));
+      worst_activation = std::max(worst_activation, relative_error(y, expected));
+      worst_rounding = std::max(worst_rounding, relative_error(y, run(unrounded, x)));
+    }
+    std::printf("[ info ] int8, hidden %d: against the rounded model %.2g, the float32 one %.2g\n",
+                hidden, worst_activation, worst_rounding);
+    EXPECT_LT(worst_activation, 2e-4);
+    EXPECT_LT(worst_rounding, 5e-2);
+    EXPECT_GT(worst_rounding, 1e-5);
+    // A quarter of the weight bytes, plus the float32 biases and row scales.
+    EXPECT_LT(avx512.streamed_weight_bytes(),
+              unrounded.streamed_weight_bytes() * (hidden > 100 ? 27 : 40) / 100);
+  }
+}
+
+TEST(MoeNetworkTest, Int8KeepsZeroAndNonFiniteInputsDefined) {
+  const RuntimeModel model = test::make_test_model(skewed_shape(), 30);
+  for (bool simd : {false, true}) {
+    MoeNetwork network(model, MoeOptions{.weights = WeightPrecision::kInt8, .simd = simd});
+    MoeNetwork float32(model);
+    // The mean input normalises to zeros: the main network's first layer sees only zeros.
+    const Eigen::VectorXf mean = model.weights.input_mean;
+    EXPECT_LT(relative_error(run(network, mean), run(float32, mean)), 5e-2);
+    Eigen::VectorXf bad = test::make_test_input(model, 1);
+    bad[model.weights.main_inputs[0]] = std::numeric_limits<float>::infinity();
+    bad[model.weights.main_inputs[1]] = std::numeric_limits<float>::quiet_NaN();
+    const Eigen::VectorXf y = run(network, bad);  // no undefined behaviour (the sanitizers run it)
+    EXPECT_EQ(y.size(), network.output_size());
   }
 }
 

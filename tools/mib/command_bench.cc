@@ -4,12 +4,18 @@
 // (a) Latency of one character on one thread, per frame: full controller steps (encode, network,
 //     decode, foot IK) of a character that starts standing in its rest pose and keeps walking
 //     toward keyframes set 2 m ahead every 2 s; and the network alone on the inputs of that walk.
-//     For float32, fp16 and bf16 weights, each with and without skipping experts of gate < 0.05.
+//     For float32, fp16, bf16 and int8 weights, each with and without skipping experts of gate
+//     < 0.05 (int8 also < 0.02 and < 0.1). The network alone runs on the float32 walk's inputs,
+//     so that every configuration's bytes and time are for the same frames.
 // (b) Throughput: steps per second of a crowd (crowd.h) on T threads, and the characters that
-//     rate would keep at 30 Hz, at a few crowd sizes.
+//     rate would keep at 30 Hz, at a few crowd sizes; and one thread's batch network alone on
+//     that many of the float32 walk's inputs.
 // (c) The reference limit: this machine's single-thread streaming read bandwidth, measured in the
 //     same run, and the weight bytes each frame reads; bytes / bandwidth is the latency a
 //     bandwidth-bound network pass cannot beat.
+// (d) Accuracy: each configuration's network outputs against float32's on the inputs the float32
+//     walk recorded (normalised mean squared error, largest error), and a whole walk's joint
+//     positions against the float32 walk's (300 frames with --seconds 2).
 // --paper-size builds a random model of the paper's size in memory (22 bones, 5 contacts,
 // 5 phase channels: 784 inputs, 757 outputs; 8 experts, hidden 512, gating hidden 128) whose
 // statistics come from encodings of the standing walk, so that it can be timed without a trained
@@ -44,6 +50,7 @@
 #include "mib/runtime/controller.h"
 #include "mib/runtime/crowd.h"
 #include "mib/runtime/model.h"
+#include "mib/runtime/moe_batch_network.h"
 #include "mib/runtime/moe_network.h"
 
 namespace mib::cli {
@@ -361,6 +368,102 @@ std::string load_average() {
   return one + " " + five + " " + fifteen;
 }
 
+// One thread's batch network alone on `n` columns of the recorded inputs (cycled), columns per
+// second, best of a few calls: the crowd's network part on the same inputs for every
+// configuration (the crowd itself steps each configuration's own closed-loop motion, whose
+// controller work and gates differ).
+double batch_columns_per_second(const RuntimeModel& model, const MoeOptions& options,
+                                const std::vector<Eigen::VectorXf>& inputs, int n) {
+  if (inputs.empty() || n < 1) return 0.0;
+  MoeBatchNetwork network(model, options, n);
+  Eigen::MatrixXf x(network.input_size(), n), y(network.output_size(), n);
+  for (int j = 0; j < n; ++j) x.col(j) = inputs[static_cast<size_t>(j) % inputs.size()];
+  double best = 1e300;
+  for (int pass = 0; pass < 5; ++pass) {
+    const Clock::time_point t = Clock::now();
+    network.predict_batch(x, y);
+    best = std::min(best, seconds_since(t));
+  }
+  return static_cast<double>(n) / best;
+}
+
+// (d) Each configuration against float32: the network's outputs on the inputs the float32
+// walk recorded, in units of the output deviation (the network's normalised outputs), and the
+// whole walk (its own closed loop, from the same start with the same keys) against the float32
+// walk's joint positions.
+
+double largest_position_difference(const GlobalPose& a, const GlobalPose& b) {
+  double worst = 0.0;
+  for (size_t j = 0; j < a.positions.size(); ++j) {
+    worst = std::max(worst, (a.positions[j] - b.positions[j]).norm());
+  }
+  return worst;
+}
+
+ordered_json print_accuracy(const RuntimeModel& model, const Walk& walk,
+                            const std::vector<Config>& configs,
+                            const std::vector<Eigen::VectorXf>& inputs, int walk_frames) {
+  fmt::print(
+      "\n(d) against float32: network outputs on {} recorded walk inputs (normalised units), "
+      "and a {}-frame walk (joint positions)\n",
+      inputs.size(), walk_frames);
+  fmt::print("{:<18} {:>11} {:>11} {:>11} {:>9}   {:>14} {:>14}\n", "weights", "NMSE", "RMS error",
+             "max error", "experts", "walk max (cm)", "walk mean (cm)");
+  const Eigen::ArrayXf deviation = model.weights.output_std.array();
+  MoeNetwork reference(model);
+  std::vector<Eigen::VectorXf> expected;
+  for (const Eigen::VectorXf& x : inputs) {
+    Eigen::VectorXf y(reference.output_size());
+    reference.predict(x, y);
+    expected.push_back(y);
+  }
+  ordered_json rows = ordered_json::array();
+  for (const Config& config : configs) {
+    if (config.options.weights == WeightPrecision::kFloat32 && config.options.skip_gate_below == 0)
+      continue;
+    MoeNetwork network(model, config.options);
+    Eigen::VectorXf y(network.output_size());
+    double squared = 0.0, largest = 0.0, experts = 0.0;
+    for (size_t i = 0; i < inputs.size(); ++i) {
+      network.predict(inputs[i], y);
+      const Eigen::ArrayXf e = (y - expected[i]).array() / deviation;
+      squared += static_cast<double>(e.square().sum());
+      largest = std::max(largest, static_cast<double>(e.abs().maxCoeff()));
+      experts += network.active_experts();
+    }
+    const double count = static_cast<double>(inputs.size()) * static_cast<double>(y.size());
+    const double nmse = inputs.empty() ? 0.0 : squared / count;
+    experts /= std::max<double>(1.0, static_cast<double>(inputs.size()));
+
+    ControllerOptions options;
+    options.network = config.options;
+    InBetweeningController a(model), b(model, options);
+    walk.start(a, 0);
+    walk.start(b, 0);
+    double worst = 0.0, sum = 0.0;
+    for (int f = 0; f < walk_frames; ++f) {
+      walk.retarget(a);
+      walk.retarget(b);
+      a.step();
+      b.step();
+      const double d = largest_position_difference(a.pose(), b.pose());
+      worst = std::max(worst, d);
+      sum += d;
+    }
+    const double mean = sum / walk_frames;
+    fmt::print("{:<18} {:>11.3e} {:>11.3e} {:>11.3e} {:>9.2f}   {:>14.3f} {:>14.3f}\n", config.name,
+               nmse, std::sqrt(nmse), largest, experts, worst * 100.0, mean * 100.0);
+    rows.push_back({{"weights", config.name},
+                    {"nmse", nmse},
+                    {"max_abs_error", largest},
+                    {"mean_active_experts", experts},
+                    {"walk_frames", walk_frames},
+                    {"walk_max_position_difference_m", worst},
+                    {"walk_mean_largest_position_difference_m", mean}});
+  }
+  return rows;
+}
+
 void run_bench(const BenchOptions& opt) {
   RuntimeModel model;
   std::string source;
@@ -384,6 +487,10 @@ void run_bench(const BenchOptions& opt) {
       {"bf16", MoeOptions{.weights = WeightPrecision::kBFloat16}},
       {"bf16 skip 0.05",
        MoeOptions{.skip_gate_below = 0.05f, .weights = WeightPrecision::kBFloat16}},
+      {"int8", MoeOptions{.weights = WeightPrecision::kInt8}},
+      {"int8 skip 0.02", MoeOptions{.skip_gate_below = 0.02f, .weights = WeightPrecision::kInt8}},
+      {"int8 skip 0.05", MoeOptions{.skip_gate_below = 0.05f, .weights = WeightPrecision::kInt8}},
+      {"int8 skip 0.1", MoeOptions{.skip_gate_below = 0.1f, .weights = WeightPrecision::kInt8}},
   };
   const std::string load_before = load_average();
   // Main memory (a buffer larger than most caches) and a buffer of the float32 weights' size,
@@ -414,6 +521,9 @@ void run_bench(const BenchOptions& opt) {
   ordered_json latency = ordered_json::array();
   std::string fastest;
   double fastest_p50 = 1e300;
+  // Full steps, one configuration after the other (each its own walk).
+  std::vector<Latency> step_latency;
+  std::vector<Eigen::VectorXf> recorded;  // the float32 walk's network inputs
   for (const Config& config : configs) {
     ControllerOptions options;
     options.network = config.options;
@@ -432,20 +542,34 @@ void run_bench(const BenchOptions& opt) {
         inputs.push_back(controller.input());
       }
     }
-    const Latency step = summarise(steps);
-    MoeNetwork network(model, config.options);
+    step_latency.push_back(summarise(steps));
+    if (recorded.empty()) recorded = inputs;
+  }
+  // The network alone on the float32 walk's inputs (every configuration's walk is its own closed
+  // loop, and where they drift apart the gates, and so the experts a frame runs, differ), one
+  // configuration after the other: a frame meets the weights its predecessor left in the caches,
+  // as in a game that runs one configuration.
+  std::vector<std::unique_ptr<MoeNetwork>> networks;
+  std::vector<std::vector<double>> passes(configs.size());
+  std::vector<double> bytes(configs.size(), 0.0);
+  for (size_t c = 0; c < configs.size(); ++c) {
+    networks.push_back(std::make_unique<MoeNetwork>(model, configs[c].options));
+    MoeNetwork& network = *networks.back();
     Eigen::VectorXf y(network.output_size());
-    std::vector<double> passes;
-    double bytes = 0;
     const Clock::time_point net_begin = Clock::now();
-    for (size_t i = 0; seconds_since(net_begin) < opt.seconds || passes.size() < 20; ++i) {
+    for (size_t i = 0; seconds_since(net_begin) < opt.seconds || passes[c].size() < 20; ++i) {
       const Clock::time_point t = Clock::now();
-      network.predict(inputs[i % inputs.size()], y);
-      passes.push_back(seconds_since(t) * 1e3);
-      bytes += static_cast<double>(network.streamed_weight_bytes());
+      network.predict(recorded[i % recorded.size()], y);
+      passes[c].push_back(seconds_since(t) * 1e3);
+      bytes[c] += static_cast<double>(network.streamed_weight_bytes());
     }
-    const double mb = bytes / static_cast<double>(passes.size()) / 1e6;
-    const Latency net = summarise(passes);
+  }
+  for (size_t c = 0; c < configs.size(); ++c) {
+    const Config& config = configs[c];
+    const Latency& step = step_latency[c];
+    const MoeNetwork& network = *networks[c];
+    const double mb = bytes[c] / static_cast<double>(passes[c].size()) / 1e6;
+    const Latency net = summarise(passes[c]);
     const double limit_ms = mb / weight_bandwidth;
     fmt::print(
         "{:<18} {:>6.3f} ms {:>6.3f} ms {:>6.3f} ms   {:>6.3f} ms {:>6.3f} ms   {:>8.2f} "
@@ -466,8 +590,8 @@ void run_bench(const BenchOptions& opt) {
   }
 
   fmt::print("\n(b) crowd throughput, {} thread{}\n", opt.threads, opt.threads == 1 ? "" : "s");
-  fmt::print("{:<18} {:>10} {:>12} {:>18} {:>12} {:>18}\n", "weights", "characters", "steps/s",
-             "characters_at_30hz", "ms per step", "unloaded estimate");
+  fmt::print("{:<18} {:>10} {:>12} {:>18} {:>12} {:>18} {:>14}\n", "weights", "characters",
+             "steps/s", "characters_at_30hz", "ms per step", "unloaded estimate", "net columns/s");
   std::vector<int> sizes = opt.characters;
   if (sizes.empty()) sizes = {16, 64, 300};
   ordered_json throughput = ordered_json::array();
@@ -475,7 +599,8 @@ void run_bench(const BenchOptions& opt) {
   double most_at_30hz = -1;
   for (const Config& config : configs) {
     if (config.options.skip_gate_below == 0.0f &&
-        config.options.weights != WeightPrecision::kFloat32)
+        config.options.weights != WeightPrecision::kFloat32 &&
+        config.options.weights != WeightPrecision::kInt8)
       continue;
     for (int n : sizes) {
       CrowdOptions options;
@@ -500,8 +625,9 @@ void run_bench(const BenchOptions& opt) {
       const double at_30hz = rate / 30.0;
       // What `threads` cores of their own would give, from the CPU time the steps took.
       const double cpu_rate = static_cast<double>(stepped) / cpu * crowd.threads();
-      fmt::print("{:<18} {:>10} {:>12.0f} {:>18.0f} {:>9.2f} ms {:>18.0f}\n", config.name, n, rate,
-                 at_30hz, busy / rounds * 1e3, cpu_rate / 30.0);
+      const double columns = batch_columns_per_second(model, config.options, recorded, n);
+      fmt::print("{:<18} {:>10} {:>12.0f} {:>18.0f} {:>9.2f} ms {:>18.0f} {:>14.0f}\n", config.name,
+                 n, rate, at_30hz, busy / rounds * 1e3, cpu_rate / 30.0, columns);
       if (at_30hz > most_at_30hz) {
         most_at_30hz = at_30hz;
         most = fmt::format("{}, {} characters", config.name, n);
@@ -513,9 +639,14 @@ void run_bench(const BenchOptions& opt) {
                             {"characters_at_30hz", at_30hz},
                             {"cpu_seconds", cpu},
                             {"characters_at_30hz_on_idle_cores_estimate", cpu_rate / 30.0},
-                            {"step_ms", busy / rounds * 1e3}});
+                            {"step_ms", busy / rounds * 1e3},
+                            {"network_columns_per_second_one_thread", columns}});
     }
   }
+  // 300 frames (10 s at 30 Hz) for 2 s per measurement, fewer for quick runs.
+  const int walk_frames = static_cast<int>(std::clamp(opt.seconds * 150.0, 30.0, 300.0));
+  const ordered_json accuracy = print_accuracy(model, walk, configs, recorded, walk_frames);
+
   const std::string load_after = load_average();
   fmt::print("\nload average after: {}\n", load_after);
   fmt::print("best: step p50 {:.3f} ms ({}); characters at 30 Hz: {:.0f} ({}, {} threads)\n",
@@ -535,7 +666,8 @@ void run_bench(const BenchOptions& opt) {
                         {"weight_set_bandwidth_gbs", weight_bandwidth},
                         {"seconds_per_measurement", opt.seconds},
                         {"latency", latency},
-                        {"throughput", throughput}};
+                        {"throughput", throughput},
+                        {"accuracy", accuracy}};
     write_file_atomically(opt.json_path, out.dump(2) + "\n");
   }
 }

@@ -2,6 +2,8 @@
 //
 //   mib generate --model M --from A.bvh:120 --to B.bvh:300 --frames 60 -o out.bvh
 //   mib generate --model M --keys keys.json -o out.bvh [--glb out.glb] [--html out.html]
+//   mib generate --model M --keys saved.json --data DIR -o out.bvh   (clips named relative to DIR,
+//                                                                      as mib serve saves them)
 //
 // The output uses the model's skeleton and the clips' length unit, at the model's frame rate:
 // `--context` frames of the start clip before the start frame, then the generated frames up to
@@ -11,13 +13,16 @@
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "commands.h"
 #include "mib/authoring/clip_frame_cache.h"
+#include "mib/authoring/clip_roots.h"
 #include "mib/authoring/keys_generation.h"
 #include "mib/core/rotation.h"
 #include "mib/offline/bvh.h"
 #include "mib/offline/error.h"
+#include "mib/offline/file_util.h"
 #include "mib/offline/glb.h"
 #include "mib/offline/html_player.h"
 #include "mib/offline/keys_file.h"
@@ -31,6 +36,7 @@ struct GenerateOptions {
   std::string from, to;
   int frames = 0;
   std::string keys;
+  std::vector<std::string> data;
   std::string output;
   std::string glb;
   std::string html;
@@ -85,8 +91,29 @@ void run_generate(const GenerateOptions& o) {
     plan.keys.push_back(key);
     options.start_name = "--from";
     options.key_name = "--to";
-  } else {
+  } else if (o.data.empty()) {
     plan = read_keys_file(o.keys);
+  } else {
+    // Checked under its path (for messages), then parsed under its bare file name so that the
+    // clip names stay as written, relative to the data folders rather than to the file's folder.
+    const std::string text = read_file(o.keys);
+    parse_keys_file(text, o.keys);
+    plan = parse_keys_file(text, std::filesystem::path(o.keys).filename().string());
+    plan.path = o.keys;
+  }
+  if (!o.data.empty()) {
+    const ClipRoots roots(o.data);
+    if (simple) {
+      const auto resolve = [&roots](ClipFrameRef* ref, const char* option) {
+        if (!std::filesystem::path(ref->clip).is_absolute()) {
+          ref->clip = roots.resolve(ref->clip, option);
+        }
+      };
+      resolve(&plan.start, "--from");
+      resolve(&plan.keys[0].pose, "--to");
+    } else {
+      resolve_plan_clips(roots, /*allow_absolute=*/true, &plan);
+    }
   }
   options.context = o.context;
   options.foot_ik = !o.no_foot_ik;
@@ -108,9 +135,26 @@ void run_generate(const GenerateOptions& o) {
               generated.key_frames.size(), steps > 0 ? 1000.0 * generated.seconds / steps : 0.0);
   if (!o.quiet) {
     for (size_t k = 0; k < generated.reach.size(); ++k) {
-      std::printf("  key %zu at frame %d: reach error before correction %.1f cm, %.1f deg\n", k + 1,
-                  generated.key_frames[k], 100.0 * generated.reach[k].position_m,
-                  radians_to_degrees(generated.reach[k].rotation_rad));
+      const ReachError& r = generated.reach[k];
+      std::string line =
+          fmt::format("  key {} at frame {}{}: reach error before correction", k + 1,
+                      generated.key_frames[k], plan.keys[k].partial() ? " (partial)" : "");
+      if (r.pinned > 0) {
+        line += fmt::format(" {:.1f} cm, {:.1f} deg", 100.0 * r.position_m,
+                            radians_to_degrees(r.rotation_rad));
+      }
+      if (r.effectors > 0) {
+        line += fmt::format("{} effectors {:.1f} cm (max {:.1f} cm)", r.pinned > 0 ? ";" : "",
+                            100.0 * r.effector_m, 100.0 * r.effector_max_m);
+      }
+      if (r.pinned == 0 && r.effectors == 0) line += " none (nothing pinned)";
+      std::printf("%s\n", line.c_str());
+      // A target out of reach of its limb when the key came is missed; say so.
+      if (r.residual_m > 1e-3) {
+        std::printf(
+            "  warning: key %zu: its constraints are missed by %.1f mm after the correction\n",
+            k + 1, 1000.0 * r.residual_m);
+      }
     }
   }
   if (!o.glb.empty()) std::printf("wrote %s\n", o.glb.c_str());
@@ -134,6 +178,9 @@ void register_generate_command(CLI::App& app) {
   command->add_option("--keys", options->keys,
                       "Keys file (JSON: start, keys with times and styles, path); see "
                       "docs/keys_format.md");
+  command->add_option("--data", options->data,
+                      "Data folder(s) to look relative clip names up in (the first that has the "
+                      "clip), as mib serve does, instead of beside the keys file");
   command->add_option("-o,--output", options->output, "Output BVH file")->required();
   command->add_option("--glb", options->glb, "Also write a GLB file (skeleton + animation)");
   command->add_option("--html", options->html,
@@ -153,7 +200,9 @@ void register_generate_command(CLI::App& app) {
       "  mib generate --model models/bandai-namco.mib --from examples/walk_normal.bvh:40 \\\n"
       "      --to examples/run_normal.bvh:20 --frames 45 -o out.bvh\n"
       "  mib generate --model models/bandai-namco.mib --keys examples/keys.json -o out.bvh "
-      "--glb out.glb");
+      "--glb out.glb\n"
+      "  mib generate --model models/bandai-namco.mib --keys saved.json --data examples -o "
+      "out.bvh");
   command->callback([options] { run_generate(*options); });
 }
 

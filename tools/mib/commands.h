@@ -11,6 +11,7 @@ void register_inspect_command(CLI::App& app);
 void register_convert_command(CLI::App& app);
 void register_eval_command(CLI::App& app);
 void register_generate_command(CLI::App& app);
+void register_serve_command(CLI::App& app);
 void register_bench_command(CLI::App& app);
 #ifdef MIB_HAVE_TRAINING
 void register_train_phases_command(CLI::App& app);

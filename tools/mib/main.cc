@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
       "  mib convert clip.bvh -o clip.glb\n"
       "  mib eval --train train/ --test test/ --baseline interp --report report.md\n"
       "  mib bench --paper-size --json bench.json\n"
+      "  mib serve --model models/bandai-namco.mib --data examples\n"
 #ifdef MIB_HAVE_TRAINING
       "  mib train-phases --profile profiles/lafan1.json --data lafan1/ --out pae.pt\n"
       "  mib phases --model pae.pt --data lafan1/ --out phases/\n"
@@ -31,6 +32,7 @@ int main(int argc, char** argv) {
   mib::cli::register_convert_command(app);
   mib::cli::register_eval_command(app);
   mib::cli::register_generate_command(app);
+  mib::cli::register_serve_command(app);
   mib::cli::register_bench_command(app);
 #ifdef MIB_HAVE_TRAINING
   mib::cli::register_train_phases_command(app);

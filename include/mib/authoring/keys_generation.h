@@ -34,7 +34,7 @@ struct KeysGeneration {
   int context_frames = 0;
   std::vector<int> key_frames;          // the frame of `clip` at each key
   std::vector<std::string> key_labels;  // "key 1: run.bvh:30", one per key
-  std::vector<ReachError> reach;        // one per key, before the final correction
+  std::vector<ReachError> reach;        // one per key, before the final correction (and after)
   // Every frame of `clip` as world positions and rotations in metres on `skeleton_metres` (for
   // players), and the predicted contacts per frame (empty for the context frames).
   Skeleton skeleton_metres;
@@ -44,9 +44,14 @@ struct KeysGeneration {
   double seconds = 0.0;     // wall time of the in-betweening itself
 };
 
-// Resolves `plan` against `model` (clips through `clips`, styles by name, placements, the path)
-// and in-betweens it. Throws Error naming the key and file for anything that does not fit:
-// missing clip, frame out of range, another skeleton, keys less than a frame apart, unknown style.
+// Resolves `plan` against `model` (clips through `clips`, styles by name, placements, pinned
+// joints and effectors of partial keys, the path) and in-betweens it. Throws Error naming the key,
+// file and line for anything that does not fit: missing clip, frame out of range, another
+// skeleton, keys less than a frame apart, unknown style, a joint the model does not have or cannot
+// pin (the message lists those it can), an effector out of reach of its limb in the key pose.
+//
+// A partial key's effector positions are world coordinates, or relative to the start's root when
+// its placement is relative; its pinned joints come from its pose after the placement.
 KeysGeneration generate_from_keys(const RuntimeModel& model, const KeysFile& plan,
                                   const KeysGenerationOptions& options, ClipFrameCache* clips);
 

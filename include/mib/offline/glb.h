@@ -15,6 +15,11 @@ struct GlbWriteOptions {
   double unit_scale = 0.01;
 };
 
+// The GLB file's bytes. `name` names the scene (its file stem) and starts error messages, e.g. the
+// path it is for. Throws Error for a clip that cannot be written.
+std::string format_glb(const Clip& clip, const std::string& name,
+                       const GlbWriteOptions& options = {});
+
 // Writes `clip` to `path` atomically (temporary file + rename). Throws Error on failure.
 void write_glb(const Clip& clip, const std::string& path, const GlbWriteOptions& options = {});
 

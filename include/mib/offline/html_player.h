@@ -34,6 +34,11 @@ struct HtmlAnimation {
 // count is not the skeleton's, non-finite values, a key frame or context length out of range.
 std::string html_player_page(const HtmlAnimation& animation);
 
+// The page's motion data alone, as JSON text (the layout web/player/motion_view.js reads, safe to
+// inline in a <script> element): what the authoring tool's server sends its page. Throws Error like
+// html_player_page().
+std::string html_player_data_json(const HtmlAnimation& animation);
+
 // Writes html_player_page(animation) to `path` atomically (temporary file + rename). Throws Error.
 void write_html_player(const HtmlAnimation& animation, const std::string& path);
 

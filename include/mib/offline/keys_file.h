@@ -30,13 +30,33 @@ struct Placement {
   bool relative = false;
 };
 
+// An end-effector target of a key (the paper's end-effector constraints): a joint of the model
+// (a hand or a foot) by name, at a position in metres: world coordinates, or relative to the
+// start's root (x and z as a relative placement's, y up from the ground) when the key's
+// placement is relative.
+struct EffectorSpec {
+  std::string joint;
+  double x = 0.0;
+  double y = 0.0;
+  double z = 0.0;
+};
+
+// A keyframe. Full: a clip frame, met entirely at `time_s`. Partial (joints given, or no clip):
+// only the listed joints of the pose and the effectors are met; the model fills in the rest.
 struct KeySpec {
-  ClipFrameRef pose;
+  ClipFrameRef pose;    // `clip` empty: no pose (a partial key; `place` then says where it is)
   double time_s = 0.0;  // seconds after the start
   std::optional<Placement> place;
   // Style weights by name for the segment that ends at this key; empty keeps the style.
   std::vector<std::pair<std::string, double>> style;
-  int line = 0;  // where the key starts in the file, for messages
+  // When given, only these joints of `pose` are pinned (names of the model's skeleton; which
+  // joints may be pinned is the model's: its root bone and end effectors).
+  std::optional<std::vector<std::string>> joints;
+  std::vector<EffectorSpec> effectors;
+  int line = 0;  // where the key starts in the file (from 1), for messages; 0 when unknown
+
+  bool has_pose() const { return !pose.clip.empty(); }
+  bool partial() const { return !has_pose() || joints.has_value(); }
 };
 
 struct PathPointSpec {
@@ -56,8 +76,9 @@ struct KeysFile {
 };
 
 // Reads and checks a keys file: JSON syntax (line and column), unknown keys, types, times that
-// increase from > 0, frames >= 0, weights >= 0, path times increasing. Throws mib::Error /
-// ParseError naming the file and line.
+// increase from > 0, frames >= 0, weights >= 0, path times increasing, finite effector
+// positions, keys without a pose placed, no joint both pinned and an effector. Throws mib::Error /
+// ParseError naming the file and line (a key's errors: "FILE:LINE: keys[i]...": its first line).
 KeysFile read_keys_file(const std::string& path);
 KeysFile parse_keys_file(const std::string& text, const std::string& path);
 

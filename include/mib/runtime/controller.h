@@ -15,6 +15,22 @@
 // keyframe over the last `blend_in` of a segment; the autoregressive state does not (as in the
 // reference, the correction is for display only).
 //
+// Partial keyframes (the paper's end-effector constraints, KeyPose::partial): only some of a key
+// must be met (its root bone, hands or feet at given positions); the model fills in the rest.
+// The network still needs a whole target pose: a partial key's `pose` is the reference the
+// unconstrained joints are taken from (a clip frame, or, when empty, the character's own pose at
+// set_target, moved onto the key's root: the motion it already has is the least surprising body
+// for joints nobody asked for), with every effector solved into it by two-bone IK, so that the
+// target the network is pulled toward agrees with the constraints. At the key the constraints
+// are met exactly (effector_ik.h: the two-bone solver, no knee or elbow flips); the correction
+// blends in over the last `effector_blend_in` of the segment (eased, so there is no pop) and
+// becomes the state at the key. When the root bone is free and the body arrives a little off, it
+// is moved (not turned) by the least that brings every effector within reach of its limb. Feet
+// are let go toward a partial key only where it moves them (their effectors, or all when the
+// root bone is pinned). Full keys may carry effectors too: they are solved into the key
+// pose, which is met exactly as before. last_reach_error() reports how far the prediction was
+// from the effectors before the correction and what remains after it.
+//
 // Everything is in metres and seconds at the model's frame rate, world space, Y up. Buffers are
 // sized in the constructor and start(); step() allocates nothing.
 #ifndef MIB_RUNTIME_CONTROLLER_H_
@@ -30,6 +46,7 @@
 #include "mib/core/motion_sequence.h"
 #include "mib/core/output_decoder.h"
 #include "mib/runtime/control_series.h"
+#include "mib/runtime/effector_ik.h"
 #include "mib/runtime/foot_ik.h"
 #include "mib/runtime/model.h"
 #include "mib/runtime/moe_network.h"
@@ -39,10 +56,22 @@ namespace mib {
 
 // A pose to reach: every joint of the controller's skeleton in world space (metres), its
 // character root and the posture bones' velocities (metres per second; empty means at rest).
+//
+// What must be met at the key:
+//   - a full key (partial = false): every posture bone of `pose`, and then `effectors` (solved
+//     into `pose` at set_target; their limbs must reach them from the pose);
+//   - a partial key: only the root bone of `pose` (when pin_root_bone: its position and
+//     rotation, the body carried along) and `effectors`. The rest of `pose` is the network's
+//     target and otherwise free; `pose` may be empty (no joints): the controller's own pose at
+//     set_target moved onto `root`. `root` is where the key is (the path leads there); it is not
+//     pinned unless the root bone is.
 struct KeyPose {
   GlobalPose pose;
   RootTransform root;
   std::vector<Vec3> velocities;
+  bool partial = false;
+  bool pin_root_bone = false;  // partial keys only
+  std::vector<EffectorTarget> effectors;
 };
 
 // The keyframe at `frame` of `sequence`, with the sequence's (smoothed) root and the bones'
@@ -63,8 +92,10 @@ struct ControllerOptions {
   MoeOptions network;
   bool bidirectional = true;  // blend toward the goal-centric predictions
   bool foot_ik = true;        // lock feet from predicted contacts
+  double max_hip_drop = 0.1;  // foot IK may lower the body by this part of the leg (foot_ik.h)
   bool restore_bone_lengths = true;
   double blend_in = 0.1;             // output blends into the key over this part of a segment
+  double effector_blend_in = 0.25;   // a partial key's correction blends in over this last part
   double foot_release = 0.1;         // feet unlock over this last part of a segment
   double trajectory_control = 0.75;  // tau: how strongly a path replaces the predicted keys
   // Without a user path, steer along a default path to each keyframe: a cubic from the current
@@ -79,9 +110,20 @@ struct ControllerOptions {
   float phase_warmup_pull = 0.5f;  // the phase update's pull toward predictions in the warm-up
 };
 
+// How far the prediction was from a key when it was reached, before the correction onto it.
 struct ReachError {
-  double position_m = 0.0;    // mean over posture bones of the world position error
-  double rotation_rad = 0.0;  // mean over posture bones of the world rotation angle
+  // Mean over the key's pinned joints (a full key: the posture bones; a partial key: the root bone
+  // when pinned and the effectors with a rotation) of the world position error and rotation angle.
+  double position_m = 0.0;
+  double rotation_rad = 0.0;
+  int pinned = 0;  // the joints those means are over (0: none)
+  // Distance of the key's effectors to their target positions: mean and largest.
+  double effector_m = 0.0;
+  double effector_max_m = 0.0;
+  int effectors = 0;
+  // After the correction: the largest distance of a constrained joint to its target (rounding
+  // when every target was within reach of its limb).
+  double residual_m = 0.0;
 };
 
 class InBetweeningController {
@@ -110,8 +152,16 @@ class InBetweeningController {
   bool start(const MotionSequence& context, int frame, std::string* error);
 
   // The keyframe to reach `frames` (>= 1) frames from now, moving in `style` (S weights; empty
-  // keeps the current style). False with *error for a bad request.
+  // keeps the current style). False with *error for a bad request, e.g. an effector that is not
+  // one of end_effectors(), given twice, on a limb another effector's limb moves, not finite, or
+  // out of reach of its limb in the key pose.
   bool set_target(const KeyPose& key, int frames, std::span<const float> style, std::string* error);
+  // Adds an end-effector target to the keyframe ahead (replacing one on the same joint), with the
+  // checks of set_target. False with *error without a keyframe ahead.
+  bool set_effector(const EffectorTarget& target, std::string* error);
+  // The joints that may be effectors (effector_ik.h: the model's hands and feet).
+  const std::vector<int>& end_effectors() const { return effectors_.joints(); }
+  const EffectorSolver& effector_solver() const { return effectors_; }
   // Trajectory control along a path (empty: none). The path is sampled at the controller's clock.
   // Replaces the automatic path to the keyframes.
   void set_path(RootPath path) { path_ = std::move(path); }
@@ -143,7 +193,7 @@ class InBetweeningController {
   // Phases at now (P channels).
   PhaseSample phase(int channel) const { return series_.phase(series_.pivot(), channel); }
   // The reach error of the prediction at the last keyframe reached (before the state was set to
-  // the keyframe); valid after the step that reached it.
+  // the keyframe, or corrected onto a partial one); valid after the step that reached it.
   const ReachError& last_reach_error() const { return reach_error_; }
   // The gate weights of the last step.
   const Eigen::VectorXf& gate() const { return network_.gate(); }
@@ -152,6 +202,13 @@ class InBetweeningController {
   // Loads everything but the phases from `context` at `frame`: pose, bones, roots, contacts.
   void load_context(const MotionSequence& context, int frame);
   void set_target_state(const KeyPose& key);
+  // Fills an empty partial pose, solves the effectors into the pose; false when one is out of
+  // reach there.
+  bool prepare_key(KeyPose* key, std::string* error) const;
+  // Moves `pose` the fraction `weight` toward a partial key's constraints (met at 1).
+  void constrain(double weight, GlobalPose* pose) const;
+  ReachError measure_reach(const GlobalPose& pose) const;
+  void choose_released_feet();
   void set_bones_from_pose(const GlobalPose& pose, std::span<const Vec3> velocities);
   void encode(double time_to_target);
   void run_network(double time_to_target);
@@ -168,8 +225,10 @@ class InBetweeningController {
   MoeNetwork network_;
   PoseAssembler assembler_;
   FootLocker feet_;
+  EffectorSolver effectors_;
   std::vector<ContactSensor> sensors_;
   int root_joint_ = -1;
+  std::vector<char> in_body_;  // the root bone and every joint below it
 
   // State.
   ControlSeries series_;
@@ -205,6 +264,7 @@ class InBetweeningController {
   std::vector<TrajectoryKey> ego_keys_, goal_keys_;
   std::vector<float> key_styles_;
   std::vector<float> contact_values_;
+  std::vector<char> release_;  // per contact: unlocks toward the key (its foot is constrained)
   std::vector<PhaseUpdate> phase_updates_;
 };
 

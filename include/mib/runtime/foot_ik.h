@@ -2,15 +2,21 @@
 // two-bone solver instead of the reference's iterative one: it reaches any reachable target
 // exactly, keeps the knee in its current bending plane, and never flips the knee.
 //
-// Feet are the profile's contact sensors that sit low in the rest pose (below a quarter of the
-// root bone's height above the lowest joint): both feet of a biped, all four paws of a dog; hands
-// are left alone. Each foot has a lock target that persists between frames:
+// Feet are the profile's contact sensors on legs (is_foot_joint): those below the profile's left or
+// right hip for a biped, every one but the root bone for a quadruped (all four paws); hands are
+// left alone. (Telling them by height in the rest pose fails for skeletons whose zero-rotation
+// pose does not stand: Bandai Namco's bones all point along X there.) Each foot has a lock target
+// that persists between frames:
 //   target <- lerp(target, foot position, 1 - c)
 // for contact value c in [0, 1], so a foot in contact stays where it touched down and a foot in
 // the air follows the prediction. The two bones above the foot joint (thigh and shin) are turned
 // so the sensor reaches the target; the foot keeps its world rotation. A target further than
 // `max_stretch` of the leg length from the predicted foot is released, so a mistaken contact
-// cannot drag the leg.
+// cannot drag the leg. When the body has moved on so far that a locked foot is out of reach of
+// its leg (the network walks on while it still predicts contact, typically at toe-off), a leg
+// cannot hold it alone and the foot would be dragged along: the whole body is lowered instead, by
+// the least that lets every locked leg reach (at most `max_hip_drop` of the leg length), and
+// rises back over a few frames once the legs reach again.
 #ifndef MIB_RUNTIME_FOOT_IK_H_
 #define MIB_RUNTIME_FOOT_IK_H_
 
@@ -19,18 +25,22 @@
 
 #include "mib/core/contacts.h"
 #include "mib/core/kinematics.h"
+#include "mib/core/profile.h"
 #include "mib/core/skeleton.h"
 #include "mib/runtime/pose_assembly.h"
 
 namespace mib {
 
+// Whether contact bone `joint` of `profile` is a foot: below the left or right hip of a biped
+// (hips-and-shoulders facing), any joint but the root bone of a quadruped (neck-hips facing).
+bool is_foot_joint(const Skeleton& skeleton, const SkeletonProfile& profile, int joint);
+
 class FootLocker {
  public:
   FootLocker() = default;
-  // `sensors` are the profile's contact sensors (contacts.h), in contact-feature order;
-  // `root_joint` the profile's root bone.
-  FootLocker(const Skeleton& skeleton, const std::vector<ContactSensor>& sensors, int root_joint,
-             const PoseAssembler* assembler);
+  // `sensors` are `profile`'s contact sensors on `skeleton` (contacts.h), in contact-feature order.
+  FootLocker(const Skeleton& skeleton, const SkeletonProfile& profile,
+             const std::vector<ContactSensor>& sensors, const PoseAssembler* assembler);
 
   int num_feet() const { return static_cast<int>(feet_.size()); }
   // The contact-feature index of each foot.
@@ -45,7 +55,9 @@ class FootLocker {
   // Where the sensor of `foot` is on `pose`.
   Vec3 sensor_position(const GlobalPose& pose, int foot) const;
 
-  double max_stretch = 0.35;  // of the leg length
+  double max_stretch = 0.35;                     // of the leg length
+  double max_hip_drop = 0.1;                     // of the leg length (0: never lower the body)
+  double hip_drop() const { return hip_drop_; }  // metres, of the last apply()
 
  private:
   struct Foot {
@@ -62,6 +74,8 @@ class FootLocker {
   const PoseAssembler* assembler_ = nullptr;
   std::vector<ContactSensor> sensors_;
   std::vector<Foot> feet_;
+  int root_ = -1;  // the profile's root bone: lowering it lowers the body
+  double hip_drop_ = 0.0;
 };
 
 // Two-bone inverse kinematics: turns `hip` and `knee` (world rotations, in place) so that the

@@ -31,12 +31,14 @@ namespace mib {
 
 inline constexpr uint32_t kModelFormatVersion = 1;
 
-// How the weight matrices are stored in the file: float32, IEEE fp16 or bfloat16 (float16.h).
-// Biases and normalisation statistics are always float32. Reading widens 16-bit weights to
-// float32; MoeNetwork can compute from 16-bit copies (MoeOptions::weights).
-enum class WeightPrecision { kFloat32, kFloat16, kBFloat16 };
+// How the weight matrices are stored in the file: float32, IEEE fp16 or bfloat16 (float16.h), or
+// int8: per matrix row, codes in [-127, 127] and the row's largest magnitude m, a weight being
+// code * m / 127 (symmetric, no zero point). Biases and normalisation statistics are always
+// float32. Reading widens the weights to float32; MoeNetwork can compute from 16-bit or int8
+// copies (MoeOptions::weights).
+enum class WeightPrecision { kFloat32, kFloat16, kBFloat16, kInt8 };
 
-// "float32", "float16", "bfloat16"; and back (false for any other name).
+// "float32", "float16", "bfloat16", "int8"; and back (false for any other name).
 const char* precision_name(WeightPrecision precision);
 bool precision_from_name(std::string_view name, WeightPrecision* precision);
 
@@ -89,7 +91,7 @@ std::string validate_model(const RuntimeModel& model);
 
 // Reads a model file. False with `*error` = "PATH: what is wrong" for a missing or unreadable
 // file, a wrong magic, an unsupported version, a truncated file, a checksum mismatch or an
-// inconsistent model. Weights stored in 16 bits are widened to float32.
+// inconsistent model. Weights stored in 16 or 8 bits are widened to float32.
 bool read_model(const std::string& path, RuntimeModel* model, std::string* error);
 
 // read_model() on bytes in memory; `name` stands for the path in messages.

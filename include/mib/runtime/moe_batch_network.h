@@ -7,8 +7,11 @@
 // of them, or with MoeOptions::skip_gate_below only those whose gate keeps it) are gathered and
 // multiplied by the expert's matrix in one matrix-matrix product, scaled by each column's blend
 // weight and accumulated. The products read a row-major copy of the weights (float32, or the
-// 16-bit copy of MoeOptions::weights) in tiles that stay in cache while every column uses them:
-// AVX2 + FMA (+ F16C) kernels chosen at run time, or portable C++.
+// 16-bit or int8 copy of MoeOptions::weights) in tiles that stay in cache while every column uses
+// them: AVX-512 or AVX2 (+ FMA, F16C) kernels chosen at run time, or portable C++. With int8
+// weights each column's layer input is rounded to 16-bit integers as MoeNetwork rounds it and the
+// sums are exact integers, so the batch differs from MoeNetwork only in the order of the float
+// operations after them.
 //
 // All buffers are sized for `max_batch` columns in the constructor; predict_batch() allocates
 // nothing. The weight copy is shared (read-only) by copies of a network, so one copy per thread
@@ -18,6 +21,7 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -59,16 +63,20 @@ class MoeBatchNetwork {
  private:
   using Kernel = void (*)(const void* w, int rows, int cols, const float* x, int ldx, int n,
                           float* y, int ldy, float* scratch);
+  using Kernel8 = void (*)(const int8_t* w, const float* scales, int rows, int cols,
+                           const int16_t* x, int ldx, int n, float* y, int ldy, int16_t* scratch);
 
   MoeBatchNetwork(const RuntimeModel& model, MoeOptions options, int max_batch,
                   std::shared_ptr<const MoePackedWeights> packed);
   void run_main_layer(int layer, const Eigen::MatrixXf& in, Eigen::MatrixXf& out);
+  void run_int8_layer(int layer, const Eigen::MatrixXf& in, Eigen::MatrixXf& out);
 
   const RuntimeModel* model_;
   MoeOptions options_;
   int max_batch_ = 0;
   MoeKernel kernel_ = MoeKernel::kPortable;
   Kernel gemm_ = nullptr;
+  Kernel8 gemm8_ = nullptr;  // int8
   std::shared_ptr<const MoePackedWeights> packed_;
   int batch_ = 0;
   // Per column: gates, blend weights; per expert: the columns that use it.
@@ -81,6 +89,12 @@ class MoeBatchNetwork {
   Eigen::MatrixXf main_in_, h1_, h2_, out_;  // features x max_batch
   Eigen::MatrixXf gathered_, product_;       // largest layer input / output x max_batch
   std::vector<float> tile_;
+  // int8: every column's layer input as 16-bit integers (activation_stride_ values per column),
+  // those of one expert's columns, the columns' scales, a tile of 16-bit codes.
+  int activation_stride_ = 0;
+  std::vector<int16_t> activations_, gathered_activations_;
+  std::vector<float> activation_scales_;
+  std::vector<int16_t> tile8_;
 };
 
 }  // namespace mib

@@ -24,10 +24,11 @@ struct GeneratedSequence {
   std::vector<Vec3> roots;                   // the character root position per frame
   std::vector<std::vector<float>> contacts;  // smoothed predicted contacts per frame
   std::vector<ReachError> reach;             // one per key, before the final correction
+  int failed_key = -1;  // after a failure: the key (0-based) it is about, or -1 (the context)
 };
 
 // Runs `controller` from frame `start_frame` of `context` through `keys`. False with *error
-// when the context or a key does not fit (frames must increase from 1).
+// (and out->failed_key) when the context or a key does not fit (frames must increase from 1).
 bool generate_sequence(InBetweeningController* controller, const MotionSequence& context,
                        int start_frame, std::span<const SequenceKey> keys, GeneratedSequence* out,
                        std::string* error);
