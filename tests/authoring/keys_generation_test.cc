@@ -15,21 +15,14 @@
 #include "mib/core/rotation.h"
 #include "mib/offline/error.h"
 #include "mib/runtime/foot_ik.h"
+#include "shipped_model.h"
 
 namespace mib {
 namespace {
 
 const std::string kSource = MIB_SOURCE_DIR;
 
-const RuntimeModel& default_model() {
-  static const RuntimeModel model = [] {
-    RuntimeModel m;
-    std::string error;
-    if (!read_model(kSource + "/models/bandai-namco.mib", &m, &error)) ADD_FAILURE() << error;
-    return m;
-  }();
-  return model;
-}
+using test::default_model;
 
 KeysFile two_key_plan() {
   KeysFile plan;

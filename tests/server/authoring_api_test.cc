@@ -14,6 +14,7 @@
 #include "mib/authoring/keys_generation.h"
 #include "mib/offline/bvh.h"
 #include "mib/offline/keys_file.h"
+#include "shipped_model.h"
 
 namespace mib {
 namespace {
@@ -23,15 +24,7 @@ using nlohmann::json;
 const std::string kSource = MIB_SOURCE_DIR;
 const std::string kExamples = kSource + "/examples";
 
-const RuntimeModel& default_model() {
-  static const RuntimeModel model = [] {
-    RuntimeModel m;
-    std::string error;
-    if (!read_model(kSource + "/models/bandai-namco.mib", &m, &error)) ADD_FAILURE() << error;
-    return m;
-  }();
-  return model;
-}
+using test::default_model;
 
 // A walk into a run 60 frames later, placed 3 m ahead of the start.
 const char* kTwoKeys = R"({

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "mib/offline/error.h"
+#include "shipped_model.h"
 
 namespace mib {
 namespace {
@@ -24,15 +25,7 @@ using nlohmann::json;
 
 const std::string kSource = MIB_SOURCE_DIR;
 
-const RuntimeModel& default_model() {
-  static const RuntimeModel model = [] {
-    RuntimeModel m;
-    std::string error;
-    if (!read_model(kSource + "/models/bandai-namco.mib", &m, &error)) ADD_FAILURE() << error;
-    return m;
-  }();
-  return model;
-}
+using test::default_model;
 
 const char* kTwoKeys = R"({"start": {"clip": "walk_normal.bvh", "frame": 45},
   "keys": [{"clip": "run_normal.bvh", "frame": 30, "time": 1.0}]})";
