@@ -16,12 +16,13 @@ void check_request(const InBetweenRequest& request) {
 }  // namespace
 
 void ZeroVelocityBaseline::in_between(const InBetweenBatch& batch,
-                                      std::vector<std::vector<Pose>>* out) {
+                                      std::vector<InBetweenAnswer>* out) {
   out->resize(batch.requests.size());
   for (size_t i = 0; i < batch.requests.size(); ++i) {
     const InBetweenRequest& request = batch.requests[i];
     check_request(request);
-    (*out)[i].assign(static_cast<size_t>(request.length), request.context.back());
+    (*out)[i].poses.assign(static_cast<size_t>(request.length), request.context.back());
+    (*out)[i].arrival = request.context.back();
   }
 }
 
@@ -46,14 +47,15 @@ Quat reference_slerp(const Quat& a, const Quat& b, double t) {
 }
 
 void InterpolationBaseline::in_between(const InBetweenBatch& batch,
-                                       std::vector<std::vector<Pose>>* out) {
+                                       std::vector<InBetweenAnswer>* out) {
   out->resize(batch.requests.size());
   for (size_t i = 0; i < batch.requests.size(); ++i) {
     const InBetweenRequest& request = batch.requests[i];
     check_request(request);
     const Pose& start = request.context.back();
     const Pose& end = *request.target;
-    std::vector<Pose>& poses = (*out)[i];
+    (*out)[i].arrival = end;
+    std::vector<Pose>& poses = (*out)[i].poses;
     poses.assign(static_cast<size_t>(request.length), start);
     for (int k = 1; k <= request.length; ++k) {
       const double t = static_cast<double>(k) / static_cast<double>(request.length + 1);

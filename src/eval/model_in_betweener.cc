@@ -52,15 +52,13 @@ ModelInBetweener::ModelInBetweener(const std::string& path, ControllerOptions op
   }
 }
 
-void ModelInBetweener::in_between(const InBetweenBatch& batch,
-                                  std::vector<std::vector<Pose>>* out) {
+void ModelInBetweener::in_between(const InBetweenBatch& batch, std::vector<InBetweenAnswer>* out) {
   if (const std::string problem = skeleton_mismatch(model_, *batch.skeleton, 0.05);
       !problem.empty()) {
     throw Error(
         fmt::format("model {}: the evaluation's skeleton is not the model's ({})", name_, problem));
   }
   out->assign(batch.requests.size(), {});
-  std::vector<ReachError> reach(batch.requests.size());
   std::atomic<size_t> next{0};
   std::mutex error_mutex;
   std::string first_error;
@@ -106,7 +104,7 @@ void ModelInBetweener::in_between(const InBetweenBatch& batch,
         if (first_error.empty()) first_error = error;
         continue;
       }
-      std::vector<Pose>& poses = (*out)[i];
+      std::vector<Pose>& poses = (*out)[i].poses;
       poses.reserve(static_cast<size_t>(request.length));
       const Pose* previous = &request.context.back();
       for (int f = 0; f <= request.length; ++f) {
@@ -121,7 +119,7 @@ void ModelInBetweener::in_between(const InBetweenBatch& batch,
         poses.push_back(std::move(pose));
         previous = &poses.back();
       }
-      reach[i] = controller.last_reach_error();
+      (*out)[i].arrival = controller.clip_pose(controller.arrival_pose());
       controller.set_path({});  // it refers to this request's `whole`
     }
   };
@@ -131,11 +129,6 @@ void ModelInBetweener::in_between(const InBetweenBatch& batch,
   work();
   for (std::thread& t : pool) t.join();
   if (!first_error.empty()) throw Error(fmt::format("model {}: {}", name_, first_error));
-  mean_reach_ = {};
-  for (const ReachError& r : reach) {
-    mean_reach_.position_m += r.position_m / static_cast<double>(reach.size());
-    mean_reach_.rotation_rad += r.rotation_rad / static_cast<double>(reach.size());
-  }
 }
 
 }  // namespace mib::eval

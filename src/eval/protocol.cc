@@ -41,7 +41,7 @@ struct TruthWindow {
   Eigen::MatrixXd quaternions;
   GlobalMotion target;     // frame 10+n (long protocol)
   GlobalMotion steps;      // frames 9..9+n (long protocol)
-  LengthScores reference;  // the ground truth's own foot skate, joint updates and reach
+  LengthScores reference;  // the ground truth's own foot skate and joint updates
 };
 
 void check_same_skeleton(const EvalClip& reference, const EvalClip& other) {
@@ -122,20 +122,16 @@ std::vector<FootPoint> feet_on_floor(const std::vector<FootPoint>& feet, const C
 }
 
 // Long-protocol measures of a motion: foot skate and joint updates over the steps from the last
-// context frame through the transition (`poses` and `motion`: frames 9..9+n), target reach of
-// the last transition frame (`transition`'s last) against the keyframe.
-void score_long(const Setup& setup, int clip_index, std::span<const Pose> poses,
-                const GlobalMotion& motion, const GlobalMotion& transition,
-                const GlobalMotion& target, bool truth, LengthScores* scores) {
+// context frame through the transition (`poses` and `motion`: frames 9..9+n). The ground truth's
+// are the reference each method is shown beside.
+void score_motion(const Setup& setup, int clip_index, std::span<const Pose> poses,
+                  const GlobalMotion& motion, bool truth, LengthScores* scores) {
   const std::string suffix = truth ? "_ground_truth" : "";
   if (!setup.feet.empty()) {
     accumulate_foot_skate(motion, setup.foot_skate[static_cast<size_t>(clip_index)],
                           &scores->metrics["foot_skate" + suffix]);
   }
   accumulate_joint_updates(poses, setup.frame_time, &scores->metrics["joint_updates" + suffix]);
-  accumulate_target_reach(transition, transition.num_frames - 1, target, 0,
-                          setup.profile->unit_scale, &scores->metrics["reach_cm" + suffix],
-                          &scores->metrics["reach_deg" + suffix]);
 }
 
 TruthWindow make_truth(const Setup& setup, const MotionWindow& window, int n) {
@@ -148,52 +144,62 @@ TruthWindow make_truth(const Setup& setup, const MotionWindow& window, int n) {
     global_motion(setup.kinematics, frames.subspan(kContextFrames + count, 1), &truth.target);
     const std::span<const Pose> steps = frames.subspan(kContextFrames - 1, count + 1);
     global_motion(setup.kinematics, steps, &truth.steps);
-    score_long(setup, window.clip_index, steps, truth.steps, truth.transition, truth.target, true,
-               &truth.reference);
+    score_motion(setup, window.clip_index, steps, truth.steps, true, &truth.reference);
   }
   return truth;
 }
 
+// Scratch motions of score_window, kept between calls to reuse their memory.
+struct ScoringBuffers {
+  GlobalMotion transition, steps, arrival;
+};
+
 LengthScores score_window(const Setup& setup, const MotionWindow& window, const TruthWindow& truth,
-                          const std::vector<Pose>& predicted, GlobalMotion* transition,
-                          GlobalMotion* steps_motion) {
+                          const InBetweenAnswer& answer, ScoringBuffers* buffers) {
   LengthScores scores;
   scores.windows = 1;
-  global_motion(setup.kinematics, predicted, transition);
-  accumulate_l2q(truth.transition, *transition, &scores.metrics["l2q"]);
-  accumulate_l2p(truth.transition, *transition, setup.stats, &scores.metrics["l2p"]);
-  accumulate_npss(truth.quaternions, flattened_quaternions(*transition), &scores.metrics["npss"]);
+  global_motion(setup.kinematics, answer.poses, &buffers->transition);
+  accumulate_l2q(truth.transition, buffers->transition, &scores.metrics["l2q"]);
+  accumulate_l2p(truth.transition, buffers->transition, setup.stats, &scores.metrics["l2p"]);
+  accumulate_npss(truth.quaternions, flattened_quaternions(buffers->transition),
+                  &scores.metrics["npss"]);
   if (setup.protocol == Protocol::kLong) {
     std::vector<Pose> steps;
-    steps.reserve(predicted.size() + 1);
+    steps.reserve(answer.poses.size() + 1);
     steps.push_back(window.frames[kContextFrames - 1]);
-    steps.insert(steps.end(), predicted.begin(), predicted.end());
-    global_motion(setup.kinematics, steps, steps_motion);
-    score_long(setup, window.clip_index, steps, *steps_motion, *transition, truth.target, false,
-               &scores);
+    steps.insert(steps.end(), answer.poses.begin(), answer.poses.end());
+    global_motion(setup.kinematics, steps, &buffers->steps);
+    score_motion(setup, window.clip_index, steps, buffers->steps, false, &scores);
+    // Target reach: where the method arrived on the keyframe's frame, before any correction.
+    global_motion(setup.kinematics, std::span<const Pose>(&answer.arrival, 1), &buffers->arrival);
+    accumulate_target_reach(buffers->arrival, 0, truth.target, 0, setup.profile->unit_scale,
+                            &scores.metrics["reach_cm"], &scores.metrics["reach_deg"]);
     for (const auto& [key, accumulator] : truth.reference.metrics)
       scores.metrics[key] = accumulator;
   }
   return scores;
 }
 
-void check_predictions(const InBetweener& method, const InBetweenBatch& batch,
-                       const std::vector<std::vector<Pose>>& predicted, int joints) {
-  if (predicted.size() != batch.requests.size()) {
-    throw Error(fmt::format("method {} answered {} of {} requests", method.name(), predicted.size(),
+void check_pose(const InBetweener& method, const Pose& pose, int joints) {
+  if (pose.num_joints() != joints || static_cast<int>(pose.translations.size()) != joints) {
+    throw Error(fmt::format("method {} returned a pose of {} joints for a skeleton of {}",
+                            method.name(), pose.num_joints(), joints));
+  }
+}
+
+void check_answers(const InBetweener& method, const InBetweenBatch& batch,
+                   const std::vector<InBetweenAnswer>& answers, int joints) {
+  if (answers.size() != batch.requests.size()) {
+    throw Error(fmt::format("method {} answered {} of {} requests", method.name(), answers.size(),
                             batch.requests.size()));
   }
-  for (size_t i = 0; i < predicted.size(); ++i) {
-    if (static_cast<int>(predicted[i].size()) != batch.requests[i].length) {
+  for (size_t i = 0; i < answers.size(); ++i) {
+    if (static_cast<int>(answers[i].poses.size()) != batch.requests[i].length) {
       throw Error(fmt::format("method {} returned {} poses for a transition of {} frames",
-                              method.name(), predicted[i].size(), batch.requests[i].length));
+                              method.name(), answers[i].poses.size(), batch.requests[i].length));
     }
-    for (const Pose& pose : predicted[i]) {
-      if (pose.num_joints() != joints || static_cast<int>(pose.translations.size()) != joints) {
-        throw Error(fmt::format("method {} returned a pose of {} joints for a skeleton of {}",
-                                method.name(), pose.num_joints(), joints));
-      }
-    }
+    for (const Pose& pose : answers[i].poses) check_pose(method, pose, joints);
+    check_pose(method, answers[i].arrival, joints);
   }
 }
 
@@ -353,12 +359,12 @@ class BatchScorer {
           frames.subspan(kContextFrames, static_cast<size_t>(n))});
     }
     for (size_t m = 0; m < methods_.size(); ++m) {
-      methods_[m]->in_between(batch, &predicted_);
-      check_predictions(*methods_[m], batch, predicted_, setup_.skeleton->num_joints());
+      methods_[m]->in_between(batch, &answers_);
+      check_answers(*methods_[m], batch, answers_, setup_.skeleton->num_joints());
       MethodResults& method = results_->methods[m];
       for (size_t w = 0; w < windows.size(); ++w) {
         const LengthScores scores =
-            score_window(setup_, windows[w], truths_[w], predicted_[w], &transition_, &steps_);
+            score_window(setup_, windows[w], truths_[w], answers_[w], &buffers_);
         merge_into(scores, &method.overall[n]);
         const std::string& label = test_[static_cast<size_t>(windows[w].clip_index)].label;
         if (!label.empty()) merge_into(scores, &method.by_class[label][n]);
@@ -374,8 +380,8 @@ class BatchScorer {
   const std::vector<InBetweener*>& methods_;
   EvalResults* results_;
   std::vector<TruthWindow> truths_;
-  std::vector<std::vector<Pose>> predicted_;
-  GlobalMotion transition_, steps_;
+  std::vector<InBetweenAnswer> answers_;
+  ScoringBuffers buffers_;
 };
 
 }  // namespace

@@ -11,8 +11,8 @@ const std::vector<MetricInfo>& metric_infos() {
       {"npss", "NPSS", "", "", 4},
       {"foot_skate", "Foot skate", "cm/frame", "foot_skate_ground_truth", 3},
       {"joint_updates", "Angular joint updates", "deg/s", "joint_updates_ground_truth", 1},
-      {"reach_cm", "Target reach (position)", "cm", "reach_cm_ground_truth", 2},
-      {"reach_deg", "Target reach (rotation)", "deg", "reach_deg_ground_truth", 2},
+      {"reach_cm", "Target reach before correction (position)", "cm", "", 2},
+      {"reach_deg", "Target reach before correction (rotation)", "deg", "", 2},
   };
   return infos;
 }

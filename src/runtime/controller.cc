@@ -8,6 +8,7 @@
 #include "mib/core/clip_ops.h"
 #include "mib/core/input_encoder.h"
 #include "mib/core/output_decoder.h"
+#include "mib/core/posture_residual.h"
 #include "mib/core/rotation.h"
 
 namespace mib {
@@ -212,6 +213,7 @@ bool InBetweeningController::start(const MotionSequence& context, int frame, std
   }
   load_context(context, frame);
   output_pose_ = state_pose_;
+  arrival_pose_ = state_pose_;  // sized now, so that reaching a key allocates nothing
   feet_.reset(state_pose_);
   frame_ = 0;
   segment_start_ = 0;
@@ -350,6 +352,12 @@ bool InBetweeningController::set_target(const KeyPose& key, int frames,
 void InBetweeningController::run_network(double time_to_target) {
   encode(time_to_target);
   network_.predict(x_, y_);
+  if (model_->posture_residual) add_posture_residual();
+}
+
+void InBetweeningController::add_posture_residual() {
+  from_posture_residual(layout_, std::span<const float>(x_.data(), static_cast<size_t>(x_.size())),
+                        std::span<float>(y_.data(), static_cast<size_t>(y_.size())));
 }
 
 void InBetweeningController::encode(double time_to_target) {
@@ -444,6 +452,7 @@ bool InBetweeningController::begin_step() {
 
 void InBetweeningController::finish_step(const Eigen::VectorXf& output) {
   if (&output != &y_) y_ = output;
+  if (model_->posture_residual) add_posture_residual();
   const double fps_value = fps();
   const double duration = target_frame_ - segment_start_;
   const double elapsed = frame_ + 1 - segment_start_;
@@ -541,6 +550,7 @@ void InBetweeningController::finish_step(const Eigen::VectorXf& output) {
 
   if (frame_ == target_frame_) {
     reach_error_ = measure_reach(state_pose_);
+    arrival_pose_ = state_pose_;
     if (!key_.partial) {
       // Arrive: the state becomes the keyframe (the network's velocities are kept where the key
       // has none).

@@ -253,9 +253,21 @@ bool read_weights(ByteReader& r, MoeWeights* weights, WeightPrecision precision)
   return true;
 }
 
-bool read_body(ByteReader& r, RuntimeModel* model) {
+// Version 2's output flags: bit 0 posture residual; other bits are reserved and must be 0.
+bool read_output_flags(ByteReader& r, uint32_t version, RuntimeModel* model) {
+  model->posture_residual = false;
+  if (version < 2) return true;
+  uint32_t flags = 0;
+  if (!r.u32(&flags, "output flags")) return false;
+  if ((flags & ~1u) != 0) return r.fail("output flags " + std::to_string(flags));
+  model->posture_residual = (flags & 1u) != 0;
+  return true;
+}
+
+bool read_body(ByteReader& r, uint32_t version, RuntimeModel* model) {
   return read_skeleton(r, &model->skeleton) && read_profile(r, &model->profile) &&
-         read_dims(r, &model->dims) && read_strings(r, &model->bones, "bone name") &&
+         read_dims(r, &model->dims) && read_output_flags(r, version, model) &&
+         read_strings(r, &model->bones, "bone name") &&
          read_ints(r, &model->bone_joints, "bone joint") &&
          read_strings(r, &model->contacts, "contact name") &&
          read_strings(r, &model->style_labels, "style label") &&
@@ -264,7 +276,8 @@ bool read_body(ByteReader& r, RuntimeModel* model) {
 }
 
 // The header and trailer checks; "" when they pass.
-std::string check_envelope(const uint8_t* data, size_t size, WeightPrecision* precision) {
+std::string check_envelope(const uint8_t* data, size_t size, uint32_t* version_out,
+                           WeightPrecision* precision) {
   if (size < kModelHeaderSize + kModelTrailerSize) {
     if (size < sizeof(kModelMagic) || std::memcmp(data, kModelMagic, sizeof(kModelMagic)) != 0) {
       return "not a model file (" + std::to_string(size) + " bytes)";
@@ -281,10 +294,11 @@ std::string check_envelope(const uint8_t* data, size_t size, WeightPrecision* pr
   header.u32(&version, "version");
   header.u32(&code, "precision");
   header.u64(&declared, "file size");
-  if (version != kModelFormatVersion) {
-    return "unsupported model format version " + std::to_string(version) + " (this build reads " +
-           std::to_string(kModelFormatVersion) + ")";
+  if (version < 1 || version > kModelFormatVersion) {
+    return "unsupported model format version " + std::to_string(version) +
+           " (this build reads 1 to " + std::to_string(kModelFormatVersion) + ")";
   }
+  *version_out = version;
   if (!precision_from_code(code, precision)) {
     return "unknown weight precision code " + std::to_string(code);
   }
@@ -307,13 +321,14 @@ std::string check_envelope(const uint8_t* data, size_t size, WeightPrecision* pr
 bool parse_model(const uint8_t* data, size_t size, const std::string& name, RuntimeModel* model,
                  std::string* error) {
   RuntimeModel parsed;
-  if (std::string e = check_envelope(data, size, &parsed.precision); !e.empty()) {
+  uint32_t version = 0;
+  if (std::string e = check_envelope(data, size, &version, &parsed.precision); !e.empty()) {
     *error = name + ": " + e;
     return false;
   }
   ByteReader r(data, size - kModelTrailerSize);
   r.take(kModelHeaderSize, "header");
-  if (!read_body(r, &parsed)) {
+  if (!read_body(r, version, &parsed)) {
     *error = name + ": " + r.error();
     return false;
   }

@@ -155,12 +155,15 @@ std::vector<uint8_t> serialize_model(const RuntimeModel& model, WeightPrecision 
   w.reserve(kModelHeaderSize + weight_count(model.weights) * precision_bytes(precision) +
             model.metadata_json.size() + 65536);
   for (char c : kModelMagic) w.u8(static_cast<uint8_t>(c));
-  w.u32(kModelFormatVersion);
+  // The oldest version that holds the model (model.h).
+  const bool needs_flags = model.posture_residual;
+  w.u32(needs_flags ? 2u : 1u);
   w.u32(precision_code(precision));
   w.u64(0);  // the file size, patched below
   write_skeleton(w, model.skeleton);
   write_profile(w, model.profile);
   write_dims(w, model.dims);
+  if (needs_flags) w.u32(model.posture_residual ? 1u : 0u);  // output flags
   write_strings(w, model.bones);
   write_ints(w, model.bone_joints);
   write_strings(w, model.contacts);

@@ -61,6 +61,7 @@ std::string format_config_json(const MoeConfig& c, int indent) {
   json["dropout"] = c.dropout;
   json["phases"] = c.phases;
   json["phase_dropout"] = c.phase_dropout;
+  json["posture_residual"] = c.posture_residual;
   json["epochs"] = c.epochs;
   json["batch_size"] = c.batch_size;
   json["learning_rate"] = c.learning_rate;
@@ -113,6 +114,7 @@ MoeConfig parse_config_json(const std::string& text, const std::string& source,
   get("dropout", &c.dropout);
   get("phases", &c.phases);
   get("phase_dropout", &c.phase_dropout);
+  get("posture_residual", &c.posture_residual);
   get("epochs", &c.epochs);
   get("batch_size", &c.batch_size);
   get("learning_rate", &c.learning_rate);

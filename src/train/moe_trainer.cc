@@ -19,6 +19,7 @@
 #include "adamw_restarts.h"
 #include "epoch_order.h"
 #include "mib/core/crc32.h"
+#include "mib/core/posture_residual.h"
 #include "mib/offline/bvh.h"
 #include "mib/offline/error.h"
 #include "mib/offline/file_util.h"
@@ -128,6 +129,9 @@ struct MoeTrainer::State {
   std::string profile_json, skeleton_bvh;
   bool gated = false;
   int phase_begin = 0, phase_end = 0;  // the phase block of X
+  // Y's statistics as the network is trained on: the dataset's, except that with a residual
+  // posture the posture block's are those of the change (residual_statistics).
+  std::vector<float> output_mean, output_std;
   MoeModule module{nullptr};
   std::unique_ptr<AdamWRestarts> optimizer;
   std::vector<long long> train_ids;       // samples outside the held-out sequences
@@ -142,6 +146,55 @@ struct MoeTrainer::State {
 };
 
 namespace {
+
+constexpr long long kResidualStatisticsSamples = 200'000;  // evenly spaced over the training set
+constexpr double kMinResidualStd = 1e-4;                   // a change that never varies: scale 1
+
+// Copies the rows `ids` into x [n, in] and y [n, out]; with `residual`, y's posture block becomes
+// the change from x's (posture_residual.h).
+void fill_batch(const DatasetReader& data, const long long* ids, int n, bool residual, float* x,
+                float* y) {
+  const size_t in = static_cast<size_t>(data.input_size());
+  const size_t out = static_cast<size_t>(data.output_size());
+  for (int i = 0; i < n; ++i) {
+    float* xi = x + static_cast<size_t>(i) * in;
+    float* yi = y + static_cast<size_t>(i) * out;
+    std::memcpy(xi, data.input_row(ids[i]), in * sizeof(float));
+    std::memcpy(yi, data.output_row(ids[i]), out * sizeof(float));
+    if (residual) to_posture_residual(data.layout(), {xi, in}, {yi, out});
+  }
+}
+
+// The mean and standard deviation of the posture change over (a subset of) the training samples,
+// in place of the dataset's posture statistics.
+void residual_statistics(const DatasetReader& data, const std::vector<long long>& ids,
+                         std::vector<float>* mean, std::vector<float>* std_dev) {
+  const FeatureBlock& block = data.layout().block(OutputBlock::kPosture);
+  const long long total = static_cast<long long>(ids.size());
+  const long long count = std::min(total, kResidualStatisticsSamples);
+  if (count == 0) return;
+  std::vector<double> sum(static_cast<size_t>(block.size()), 0.0);
+  std::vector<double> square(sum.size(), 0.0);
+  std::vector<float> x(static_cast<size_t>(data.input_size()));
+  std::vector<float> y(static_cast<size_t>(data.output_size()));
+  for (long long k = 0; k < count; ++k) {
+    const long long id = ids[static_cast<size_t>(k * total / count)];
+    fill_batch(data, &id, 1, true, x.data(), y.data());
+    for (size_t i = 0; i < sum.size(); ++i) {
+      const double v = y[static_cast<size_t>(block.offset) + i];
+      sum[i] += v;
+      square[i] += v * v;
+    }
+  }
+  for (size_t i = 0; i < sum.size(); ++i) {
+    const double m = sum[i] / static_cast<double>(count);
+    const double variance = std::max(0.0, square[i] / static_cast<double>(count) - m * m);
+    const double s = std::sqrt(variance);
+    (*mean)[static_cast<size_t>(block.offset) + i] = static_cast<float>(m);
+    (*std_dev)[static_cast<size_t>(block.offset) + i] =
+        static_cast<float>(s < kMinResidualStd ? 1.0 : s);
+  }
+}
 
 std::unique_ptr<MoeTrainer::State> make_state(const MoeConfig& config, const DatasetReader& data,
                                               const std::string& dataset_path) {
@@ -198,20 +251,15 @@ std::unique_ptr<MoeTrainer::State> make_state(const MoeConfig& config, const Dat
   shape.gating_hidden = config.gating_hidden;
   shape.dropout = config.dropout;
   set_torch_threads(config.threads);
-  state->module = MoeModule(shape, header.input_mean, header.input_std, header.output_mean,
-                            header.output_std, mix_seed(config.seed, 2));
+  state->output_mean = header.output_mean;
+  state->output_std = header.output_std;
+  if (config.posture_residual) {
+    residual_statistics(data, state->train_ids, &state->output_mean, &state->output_std);
+  }
+  state->module = MoeModule(shape, header.input_mean, header.input_std, state->output_mean,
+                            state->output_std, mix_seed(config.seed, 2));
   state->optimizer = std::make_unique<AdamWRestarts>(state->module->parameters());
   return state;
-}
-
-// Copies the rows `ids` into x [n, in] and y [n, out].
-void fill_batch(const DatasetReader& data, const long long* ids, int n, float* x, float* y) {
-  const size_t in = static_cast<size_t>(data.input_size());
-  const size_t out = static_cast<size_t>(data.output_size());
-  for (int i = 0; i < n; ++i) {
-    std::memcpy(x + static_cast<size_t>(i) * in, data.input_row(ids[i]), in * sizeof(float));
-    std::memcpy(y + static_cast<size_t>(i) * out, data.output_row(ids[i]), out * sizeof(float));
-  }
 }
 
 }  // namespace
@@ -300,7 +348,8 @@ std::optional<MoeEpochReport> MoeTrainer::train_epoch(
       ids[static_cast<size_t>(i)] =
           s.train_ids[static_cast<size_t>(order[static_cast<size_t>(first + i)])];
     }
-    fill_batch(data, ids.data(), n, x.data_ptr<float>(), y.data_ptr<float>());
+    fill_batch(data, ids.data(), n, config.posture_residual, x.data_ptr<float>(),
+               y.data_ptr<float>());
     if (s.gated) {
       drop_phase_rows(config.phase_dropout, config.seed, epoch, b, n, data.input_size(),
                       s.phase_begin, s.phase_end, x.data_ptr<float>());
@@ -371,8 +420,8 @@ double MoeTrainer::validation_loss() const {
   const long long total = validation_samples();
   for (long long first = 0; first < total; first += chunk) {
     const int n = static_cast<int>(std::min<long long>(chunk, total - first));
-    fill_batch(*s.data, s.validation_ids.data() + first, n, x.data_ptr<float>(),
-               y.data_ptr<float>());
+    fill_batch(*s.data, s.validation_ids.data() + first, n, s.config.posture_residual,
+               x.data_ptr<float>(), y.data_ptr<float>());
     const torch::Tensor target = module->normalise_output(y.narrow(0, 0, n));
     const torch::Tensor error = module->forward(x.narrow(0, 0, n)) - target;
     sum += error.square().sum().item<double>();
@@ -638,8 +687,9 @@ RuntimeModel MoeTrainer::runtime_model() const {
   }
   w.input_mean = to_vector(header.input_mean);
   w.input_std = to_vector(header.input_std);
-  w.output_mean = to_vector(header.output_mean);
-  w.output_std = to_vector(header.output_std);
+  w.output_mean = to_vector(s.output_mean);
+  w.output_std = to_vector(s.output_std);
+  model.posture_residual = s.config.posture_residual;
   model.precision = precision_of(s.config.precision);
   model.metadata_json = metadata_json();
   if (const std::string problem = validate_model(model); !problem.empty()) {

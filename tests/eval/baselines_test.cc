@@ -46,22 +46,28 @@ struct Fixture {
 TEST(ZeroVelocity, RepeatsTheLastContextFrame) {
   Fixture fixture;
   ZeroVelocityBaseline zerovel;
-  std::vector<std::vector<Pose>> out;
-  zerovel.in_between(fixture.batch(4), &out);
-  ASSERT_EQ(out.size(), 2u);
-  ASSERT_EQ(out[0].size(), 4u);
-  ASSERT_EQ(out[1].size(), 1u);
-  for (const Pose& pose : out[0]) {
+  std::vector<InBetweenAnswer> answers;
+  zerovel.in_between(fixture.batch(4), &answers);
+  ASSERT_EQ(answers.size(), 2u);
+  ASSERT_EQ(answers[0].poses.size(), 4u);
+  ASSERT_EQ(answers[1].poses.size(), 1u);
+  for (const Pose& pose : answers[0].poses) {
     EXPECT_TRUE(pose.translations[0].isApprox(Vec3(0, 90, 0)));
     EXPECT_TRUE(pose.rotations[1].isApprox(Quat::Identity()));
   }
+  // It arrives where it stands.
+  EXPECT_TRUE(answers[0].arrival.translations[0].isApprox(Vec3(0, 90, 0)));
 }
 
 TEST(Interpolation, LerpsAndSlerpsAtEvenSteps) {
   Fixture fixture;
   InterpolationBaseline interp;
+  std::vector<InBetweenAnswer> answers;
+  interp.in_between(fixture.batch(2), &answers);
+  // It arrives at the key, which it is built from.
+  EXPECT_TRUE(answers[0].arrival.translations[0].isApprox(Vec3(30, 90, 0), 1e-12));
   std::vector<std::vector<Pose>> out;
-  interp.in_between(fixture.batch(2), &out);
+  for (const InBetweenAnswer& answer : answers) out.push_back(answer.poses);
   ASSERT_EQ(out[0].size(), 2u);
   // Weights linspace(0, 1, 4)[1:-1] = 1/3, 2/3.
   EXPECT_TRUE(out[0][0].translations[0].isApprox(Vec3(10, 90, 0), 1e-12));

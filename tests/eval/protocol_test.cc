@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
+#include <utility>
 
 #include "mib/eval/baselines.h"
 #include "mib/offline/error.h"
@@ -45,15 +47,15 @@ TEST(LongProtocol, InterpolationIsExactOnLinearMotion) {
   // The feet glide with the body at 1 cm per frame, in the truth and the interpolation alike.
   EXPECT_NEAR(interp30.value("foot_skate"), 1.0, 1e-6);
   EXPECT_NEAR(interp30.value("foot_skate_ground_truth"), 1.0, 1e-6);
-  // One frame before the target every joint is 1 cm short of it.
-  EXPECT_NEAR(interp30.value("reach_cm"), 1.0, 1e-6);
-  EXPECT_NEAR(interp30.value("reach_cm_ground_truth"), 1.0, 1e-6);
-  EXPECT_NEAR(interp30.value("reach_deg"), 0.0, 1e-6);
+  // Interpolation arrives at the key by construction: no reach error before any correction.
+  EXPECT_NEAR(interp30.value("reach_cm"), 0.0, 1e-9);
+  EXPECT_NEAR(interp30.value("reach_deg"), 0.0, 1e-9);
+  EXPECT_FALSE(interp30.metrics.contains("reach_cm_ground_truth"));
 
   const LengthScores& zerovel30 = results.methods[1].overall.at(30);
   EXPECT_GT(zerovel30.value("l2p"), 0.1);
   EXPECT_NEAR(zerovel30.value("foot_skate"), 0.0, 1e-9);  // frozen feet do not skate
-  EXPECT_NEAR(zerovel30.value("reach_cm"), 31.0, 1e-6);   // frame 9 is n + 1 frames short
+  EXPECT_NEAR(zerovel30.value("reach_cm"), 31.0, 1e-6);   // it arrives at frame 9: n + 1 short
   EXPECT_NEAR(zerovel30.value("foot_skate_ground_truth"), 1.0, 1e-6);
   EXPECT_TRUE(results.methods[0].by_class.empty());  // the walker's name has no class
 }
@@ -113,15 +115,45 @@ class ShortMethod : public InBetweener {
  public:
   std::string name() const override { return "short"; }
   std::string display_name() const override { return "short"; }
-  void in_between(const InBetweenBatch& batch, std::vector<std::vector<Pose>>* out) override {
+  void in_between(const InBetweenBatch& batch, std::vector<InBetweenAnswer>* out) override {
     out->assign(batch.requests.size(), {});
   }
 };
+
+// Interpolation with its arrival pose changed by `alter`.
+class AlteredArrival : public InBetweener {
+ public:
+  explicit AlteredArrival(std::function<void(Pose*)> alter) : alter_(std::move(alter)) {}
+  std::string name() const override { return "altered"; }
+  std::string display_name() const override { return "altered arrival"; }
+  void in_between(const InBetweenBatch& batch, std::vector<InBetweenAnswer>* out) override {
+    interp_.in_between(batch, out);
+    for (InBetweenAnswer& answer : *out) alter_(&answer.arrival);
+  }
+
+ private:
+  std::function<void(Pose*)> alter_;
+  InterpolationBaseline interp_;
+};
+
+// Target reach is measured on the method's arrival pose, not on its last transition frame: a
+// method that interpolates but arrives 5 cm to the side is 5 cm off.
+TEST(LongProtocol, TargetReachIsTheArrivalBeforeCorrection) {
+  const std::vector<EvalClip> clips = walker();
+  AlteredArrival method([](Pose* arrival) { arrival->translations[0] += Vec3(0, 0, 5); });
+  const EvalResults results = evaluate(clips, clips, {&method}, long_options({30}));
+  const LengthScores& scores = results.methods[0].overall.at(30);
+  EXPECT_NEAR(scores.value("l2p"), 0.0, 1e-9);  // the transition itself is exact
+  EXPECT_NEAR(scores.value("reach_cm"), 5.0, 1e-6);
+  EXPECT_NEAR(scores.value("reach_deg"), 0.0, 1e-6);
+}
 
 TEST(Evaluate, RejectsMethodsAnsweringWrongly) {
   const std::vector<EvalClip> clips = walker();
   ShortMethod method;
   EXPECT_THROW(evaluate(clips, clips, {&method}, long_options({30})), Error);
+  AlteredArrival no_arrival([](Pose* arrival) { *arrival = Pose{}; });  // of no skeleton
+  EXPECT_THROW(evaluate(clips, clips, {&no_arrival}, long_options({30})), Error);
 }
 
 TEST(Evaluate, ReportsProgressAndBatches) {

@@ -45,8 +45,7 @@ TEST(ResultsJson, MethodsKeyedByLength) {
   const nlohmann::json& interp = json["methods"]["interp"];
   EXPECT_EQ(interp["display_name"], "interpolation");
   for (const char* key : {"l2q", "l2p", "npss", "foot_skate", "foot_skate_ground_truth",
-                          "joint_updates", "joint_updates_ground_truth", "reach_cm", "reach_deg",
-                          "reach_cm_ground_truth", "reach_deg_ground_truth"}) {
+                          "joint_updates", "joint_updates_ground_truth", "reach_cm", "reach_deg"}) {
     ASSERT_TRUE(interp.contains(key)) << key;
     EXPECT_TRUE(interp[key].contains("30")) << key;
     EXPECT_TRUE(interp[key].contains("60")) << key;

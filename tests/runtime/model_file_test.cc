@@ -67,6 +67,7 @@ void expect_vectors_equal(const Eigen::VectorXf& a, const Eigen::VectorXf& b,
 
 // Every field, floats bit for bit.
 void expect_models_equal(const RuntimeModel& a, const RuntimeModel& b) {
+  EXPECT_EQ(a.posture_residual, b.posture_residual);
   ASSERT_EQ(a.skeleton.num_joints(), b.skeleton.num_joints());
   for (int j = 0; j < a.skeleton.num_joints(); ++j) {
     const Joint& ja = a.skeleton.joint(j);
@@ -157,6 +158,40 @@ TEST_F(ModelFileTest, Float32RoundTripIsBitIdentical) {
   ASSERT_TRUE(read_model(path("m.mib"), &read, &error)) << error;
   expect_models_equal(model, read);
   EXPECT_TRUE(error.empty());
+}
+
+// A residual-posture model needs version 2's output flags; it reads back with the flag, and a
+// flag bit this build does not know is an error rather than a misread model.
+TEST_F(ModelFileTest, PostureResidualNeedsVersionTwo) {
+  RuntimeModel model = small_model();
+  model.posture_residual = true;
+  std::vector<uint8_t> bytes = write_bytes(model, WeightPrecision::kFloat32);
+  EXPECT_EQ(bytes[8], 2);
+  std::string error;
+  RuntimeModel read;
+  ASSERT_TRUE(parse_model(bytes.data(), bytes.size(), "m.mib", &read, &error)) << error;
+  EXPECT_TRUE(read.posture_residual);
+  expect_models_equal(model, read);
+  const std::vector<uint8_t> plain = write_bytes(small_model(), WeightPrecision::kFloat32);
+  EXPECT_EQ(bytes.size(), plain.size() + 4);
+  ASSERT_TRUE(parse_model(plain.data(), plain.size(), "m.mib", &read, &error)) << error;
+  EXPECT_FALSE(read.posture_residual);
+  // The flags are the 4 bytes version 2 inserts: where the rest equals the version 1 file.
+  size_t flags = 0;
+  for (size_t i = 24; i + 8 <= plain.size() && flags == 0; ++i) {
+    if (std::equal(bytes.begin() + 24, bytes.begin() + static_cast<std::ptrdiff_t>(i),
+                   plain.begin() + 24) &&
+        std::equal(bytes.begin() + static_cast<std::ptrdiff_t>(i + 4), bytes.end() - 4,
+                   plain.begin() + static_cast<std::ptrdiff_t>(i))) {
+      flags = i;
+    }
+  }
+  ASSERT_GT(flags, 0u);
+  EXPECT_EQ(bytes[flags], 1);
+  bytes[flags] = 3;  // bit 1 is unknown
+  fix_checksum(&bytes);
+  EXPECT_FALSE(parses(bytes, &error));
+  EXPECT_NE(error.find("output flags 3"), std::string::npos) << error;
 }
 
 TEST_F(ModelFileTest, SingleExpertRoundTrip) {
@@ -266,7 +301,7 @@ TEST_F(ModelFileTest, HeaderIsSelfDescribing) {
   const std::vector<uint8_t> bytes = write_bytes(small_model(), WeightPrecision::kBFloat16);
   ASSERT_GE(bytes.size(), 28u);
   EXPECT_EQ(std::string(bytes.begin(), bytes.begin() + 8), "MIBMODEL");
-  EXPECT_EQ(bytes[8], kModelFormatVersion);
+  EXPECT_EQ(bytes[8], 1);   // the oldest version that holds it: no version 2 field is used
   EXPECT_EQ(bytes[12], 2);  // bfloat16
   uint64_t size = 0;
   for (int i = 0; i < 8; ++i) size |= static_cast<uint64_t>(bytes[16 + i]) << (8 * i);
@@ -300,10 +335,14 @@ TEST_F(ModelFileTest, WrongMagicIsAnError) {
 
 TEST_F(ModelFileTest, UnsupportedVersionIsAnError) {
   std::vector<uint8_t> bytes = write_bytes(small_model(), WeightPrecision::kFloat32);
-  bytes[8] = 2;
+  bytes[8] = 3;
   std::string error;
   EXPECT_FALSE(parses(bytes, &error));
-  EXPECT_NE(error.find("unsupported model format version 2"), std::string::npos) << error;
+  EXPECT_NE(error.find("unsupported model format version 3 (this build reads 1 to 2)"),
+            std::string::npos)
+      << error;
+  bytes[8] = 0;
+  EXPECT_FALSE(parses(bytes, &error));
   bytes[8] = 1;
   bytes[12] = 9;
   EXPECT_FALSE(parses(bytes, &error));

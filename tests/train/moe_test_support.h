@@ -19,9 +19,12 @@ namespace mib::test {
 
 // A dataset of `samples` rows for the test biped (J = 2 posture bones, C = 1, P phase channels, no
 // goal outputs), in `sequences` sequences (pairs of a clip and its mirror share a source). X is
-// random; Y = tanh(A x) for a fixed random A, so a network can learn it.
+// random; Y = tanh(A x) for a fixed random A, so a network can learn it. With
+// `posture_follows_input`, Y's posture block is X's plus a tenth of that, as real motion's next
+// pose is the current one plus a small change.
 inline std::string write_moe_dataset(const ScratchDir& dir, const std::string& name, int samples,
-                                     int phase_channels = 1, int sequences = 8, unsigned seed = 5) {
+                                     int phase_channels = 1, int sequences = 8, unsigned seed = 5,
+                                     bool posture_follows_input = false) {
   FeatureDims dims;
   dims.joints = 2;
   dims.contacts = 1;
@@ -43,6 +46,14 @@ inline std::string write_moe_dataset(const ScratchDir& dir, const std::string& n
       for (int i = 0; i < in; ++i)
         sum += a[static_cast<size_t>(o * in + i)] * x[static_cast<size_t>(i)];
       y[static_cast<size_t>(o)] = 2.0f * std::tanh(sum) + 0.5f;
+    }
+    if (posture_follows_input) {
+      const FeatureBlock& from = layout.block(InputBlock::kPosture);
+      const FeatureBlock& to = layout.block(OutputBlock::kPosture);
+      for (int k = 0; k < to.size(); ++k) {
+        float& v = y[static_cast<size_t>(to.offset + k)];
+        v = x[static_cast<size_t>(from.offset + k)] + 0.1f * v;
+      }
     }
     writer.append(x.data(), y.data());
   }

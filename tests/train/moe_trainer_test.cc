@@ -154,6 +154,39 @@ TEST(MoeTrainer, MatchesTheRuntimeNetwork) {
   EXPECT_LE(mse, 1e-7);
 }
 
+// Where the next posture is the current one plus a small change, a residual-posture network is
+// far closer after a few epochs than one predicting the posture itself, and its exported model
+// says that the runtime must add the input's posture back.
+TEST(MoeTrainer, PostureResidualLearnsTheChange) {
+  const test::ScratchDir dir;
+  const std::string path = test::write_moe_dataset(dir, "residual.mibdata", 256, 1, 8, 5,
+                                                   /*posture_follows_input=*/true);
+  const DatasetReader data(path);
+  const FeatureBlock& in_block = data.layout().block(InputBlock::kPosture);
+  const FeatureBlock& out_block = data.layout().block(OutputBlock::kPosture);
+  const int count = 64, in = data.input_size(), out = data.output_size();
+  std::vector<float> x;
+  for (int i = 0; i < count; ++i) x.insert(x.end(), data.input_row(i), data.input_row(i) + in);
+  double error[2] = {0.0, 0.0};
+  for (const bool residual : {false, true}) {
+    MoeConfig config = test::small_config();
+    config.posture_residual = residual;
+    MoeTrainer trainer(config, data, path);
+    while (!trainer.finished()) ASSERT_TRUE(trainer.train_epoch().has_value());
+    EXPECT_EQ(trainer.runtime_model().posture_residual, residual);
+    const std::vector<float> predicted = trainer.predict(x.data(), count);
+    for (int i = 0; i < count; ++i) {
+      for (int k = 0; k < out_block.size(); ++k) {
+        double value = predicted[static_cast<size_t>(i * out + out_block.offset + k)];
+        if (residual) value += x[static_cast<size_t>(i * in + in_block.offset + k)];
+        const double d = value - data.output_row(i)[out_block.offset + k];
+        error[residual ? 1 : 0] += d * d;
+      }
+    }
+  }
+  EXPECT_LT(error[1], 0.25 * error[0]) << "absolute " << error[0] << ", residual " << error[1];
+}
+
 TEST(MoeTrainer, WithoutPhasesTrainsThePlainNetwork) {
   const test::ScratchDir dir;
   const std::string plain = test::write_moe_dataset(dir, "plain.mibdata", 64, 0);

@@ -24,14 +24,14 @@ class ZeroVelocityBaseline : public InBetweener {
  public:
   std::string name() const override { return "zerovel"; }
   std::string display_name() const override { return "zero-velocity"; }
-  void in_between(const InBetweenBatch& batch, std::vector<std::vector<Pose>>* out) override;
+  void in_between(const InBetweenBatch& batch, std::vector<InBetweenAnswer>* out) override;
 };
 
 class InterpolationBaseline : public InBetweener {
  public:
   std::string name() const override { return "interp"; }
   std::string display_name() const override { return "interpolation"; }
-  void in_between(const InBetweenBatch& batch, std::vector<std::vector<Pose>>* out) override;
+  void in_between(const InBetweenBatch& batch, std::vector<InBetweenAnswer>* out) override;
 };
 
 // The reference's slerp (see above), from `a` (t = 0) to `b` (t = 1).

@@ -2,8 +2,10 @@
 //
 // Given the past context frames of a window (frames 0..9, already canonicalised), the target
 // keyframe (frame 10 + n) and the transition length n, a method returns the n poses of frames
-// 10..9+n. Requests come in batches so that a network can run many windows in one pass; the
-// requests of a batch share the skeleton and frame time but may ask for different lengths.
+// 10..9+n, and the pose it arrives at on frame 10 + n itself before any final correction onto the
+// key (target reach measures how far that is from the key, as the paper does). Requests come in
+// batches so that a network can run many windows in one pass; the requests of a batch share the
+// skeleton and frame time but may ask for different lengths.
 //
 // Returned poses are full local poses (a rotation and a translation per joint, the clip's units).
 // L2Q compares global quaternions without sign alignment, so a method should keep its local
@@ -31,6 +33,14 @@ struct InBetweenRequest {
   std::span<const Pose> truth;
 };
 
+// What a method answers to one request.
+struct InBetweenAnswer {
+  std::vector<Pose> poses;  // frames 10..9+n
+  // Frame 10 + n as the method reached it, before it was corrected onto the key: a model's own
+  // prediction; the key itself for interpolation (built from it); the held pose for zero velocity.
+  Pose arrival;
+};
+
 // Views into the evaluator's windows; valid only during the call that receives it.
 struct InBetweenBatch {
   const Skeleton* skeleton = nullptr;
@@ -48,9 +58,10 @@ class InBetweener {
   // Human-readable name for reports ("interpolation").
   virtual std::string display_name() const = 0;
 
-  // Resizes `out` to the batch size and fills (*out)[i] with requests[i].length poses. Throws
-  // mib::Error when a request cannot be served (e.g. a skeleton the model was not trained for).
-  virtual void in_between(const InBetweenBatch& batch, std::vector<std::vector<Pose>>* out) = 0;
+  // Resizes `out` to the batch size and fills (*out)[i] with requests[i].length poses and the
+  // arrival pose. Throws mib::Error when a request cannot be served (e.g. a skeleton the model was
+  // not trained for).
+  virtual void in_between(const InBetweenBatch& batch, std::vector<InBetweenAnswer>* out) = 0;
 };
 
 }  // namespace mib::eval

@@ -12,7 +12,8 @@
 //   joint updates (vividness): the mean angle between consecutive local rotations of all joints,
 //         in degrees per second.
 //   target reach: mean over joints of the position (cm) and global rotation (degrees) error of
-//         the last transition frame against the target keyframe.
+//         a pose against the target keyframe; the protocol scores the pose a method arrived at on
+//         the keyframe's frame before any final correction (the paper's measure).
 // The protocols score foot skate and joint updates on the n steps from the last context frame
 // through the transition, not the step into the given target: a method that freezes (zero
 // velocity) then scores 0 rather than its pop at the keyframe, which target reach measures.

@@ -5,7 +5,8 @@
 // The context frames become a motion sequence of the model's character (the same path as
 // training: units, roots, contacts), the controller starts at the last context frame (the
 // earlier ones bootstrap the phases) and steps n + 1 frames to the target; the n frames before
-// the target are returned. The target's bone velocities are unknown to the benchmark and are
+// the target are returned, and the controller's arrival pose (before it was set to the key) is the
+// answer's arrival. The target's bone velocities are unknown to the benchmark and are
 // given as zero. Requests run in parallel on `threads` threads, one controller each.
 #ifndef MIB_EVAL_MODEL_IN_BETWEENER_H_
 #define MIB_EVAL_MODEL_IN_BETWEENER_H_
@@ -29,11 +30,9 @@ class ModelInBetweener : public InBetweener {
 
   std::string name() const override { return name_; }
   std::string display_name() const override { return display_name_; }
-  void in_between(const InBetweenBatch& batch, std::vector<std::vector<Pose>>* out) override;
+  void in_between(const InBetweenBatch& batch, std::vector<InBetweenAnswer>* out) override;
 
   const RuntimeModel& model() const { return model_; }
-  // Mean reach error at the targets of the last batch, before the final correction.
-  const ReachError& mean_reach_error() const { return mean_reach_; }
 
  private:
   RuntimeModel model_;
@@ -41,7 +40,6 @@ class ModelInBetweener : public InBetweener {
   int threads_;
   bool ground_truth_path_;
   std::string name_, display_name_;
-  ReachError mean_reach_;
 };
 
 }  // namespace mib::eval

@@ -11,7 +11,8 @@
 //     canonicalised on the profile's root bone (facing axis from derive_facing_axis); statistics
 //     from windows 50/20 of the training files; forward kinematics with the poses' own
 //     translations (so multi-actor sets keep each actor's bones). Reports L2Q, L2P, NPSS, foot
-//     skate, angular joint updates and target reach, the last three beside the ground truth's.
+//     skate and angular joint updates (both beside the ground truth's) and target reach before
+//     any final correction (InBetweenAnswer::arrival against the keyframe).
 //     Needs a profile for units and feet; without one it is derived from the first test clip.
 //
 // The caller owns clips and methods. Evaluation is deterministic for deterministic methods.

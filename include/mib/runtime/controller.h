@@ -195,6 +195,10 @@ class InBetweeningController {
   // The reach error of the prediction at the last keyframe reached (before the state was set to
   // the keyframe, or corrected onto a partial one); valid after the step that reached it.
   const ReachError& last_reach_error() const { return reach_error_; }
+  // The state's pose on the frame of the last keyframe reached, as the network brought it there:
+  // before it was set to the keyframe (or corrected onto a partial one); the start pose before the
+  // first.
+  const GlobalPose& arrival_pose() const { return arrival_pose_; }
   // The gate weights of the last step.
   const Eigen::VectorXf& gate() const { return network_.gate(); }
 
@@ -212,6 +216,8 @@ class InBetweeningController {
   void set_bones_from_pose(const GlobalPose& pose, std::span<const Vec3> velocities);
   void encode(double time_to_target);
   void run_network(double time_to_target);
+  // y_'s posture block from the change a residual-posture model predicts (posture_residual.h).
+  void add_posture_residual();
   // `pull`: how far the phase moves from the advanced one toward the predicted one (0.5: the
   // reference's midpoint).
   void update_phases(bool shift_contacts, float pull);
@@ -255,6 +261,7 @@ class InBetweeningController {
   Vec3 path_p0_ = Vec3::Zero(), path_v0_ = Vec3::Zero(), path_p1_ = Vec3::Zero(),
        path_v1_ = Vec3::Zero();
   ReachError reach_error_;
+  GlobalPose arrival_pose_;
 
   // Scratch buffers (sized once).
   CharacterState current_;

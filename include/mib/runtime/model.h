@@ -29,7 +29,10 @@
 
 namespace mib {
 
-inline constexpr uint32_t kModelFormatVersion = 1;
+// The newest format version this build writes and reads; it also reads every older one. A model
+// is written in the oldest version that can hold it (version 1 unless it needs version 2's
+// fields), so files of older builds' features stay readable by those builds.
+inline constexpr uint32_t kModelFormatVersion = 2;
 
 // How the weight matrices are stored in the file: float32, IEEE fp16 or bfloat16 (float16.h), or
 // int8: per matrix row, codes in [-127, 127] and the row's largest magnitude m, a weight being
@@ -79,6 +82,11 @@ struct RuntimeModel {
   std::vector<std::string> contacts;      // contact sensor names (C)
   std::vector<std::string> style_labels;  // S style names
   MoeWeights weights;
+  // The network's posture output (the next bones in the next root frame) is the change from its
+  // posture input (the current bones in the current root frame): the runtime adds X's posture block
+  // to Y's. Residual prediction makes one step nearly exact from the start of training, where an
+  // absolute prediction regresses toward the mean pose (format version 2).
+  bool posture_residual = false;
   WeightPrecision precision = WeightPrecision::kFloat32;  // as stored in the file
   // Training metadata as a JSON object (data, seed, epochs, losses, commit): kept as text so that
   // the runtime needs no JSON library; tools parse it.

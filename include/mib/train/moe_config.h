@@ -32,6 +32,10 @@ struct MoeConfig {
   // its phases from the motion alone. Without it, phases bootstrapped at run time (from the context
   // frames) meet a network that only ever saw the autoencoder's phases. Validation never drops.
   double phase_dropout = 0.0;
+  // The network predicts each bone's change from the input posture to the next one rather than
+  // the next posture itself (mib/core/posture_residual.h; the model records it). Off: the
+  // reference's absolute prediction.
+  bool posture_residual = false;
   int epochs = 150;
   int batch_size = 256;
   double learning_rate = 1e-4;      // peak of the cosine schedule

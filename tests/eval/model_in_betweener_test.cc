@@ -1,0 +1,78 @@
+// The shipped model as an evaluation method, on an example clip: it answers every request with
+// its own motion, and its arrival pose is its prediction on the key's frame before the snap onto
+// the key (what target reach measures), not the corrected output.
+#include "mib/eval/model_in_betweener.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "mib/core/kinematics.h"
+#include "mib/eval/eval_clips.h"
+#include "mib/offline/error.h"
+#include "test_support.h"
+
+namespace mib::eval {
+namespace {
+
+const std::string kModel = std::string(MIB_SOURCE_DIR) + "/models/bandai-namco.mib";
+
+// Mean distance (clip units) of the joints of two poses of `skeleton`.
+double mean_joint_distance(const Skeleton& skeleton, const Pose& a, const Pose& b) {
+  GlobalPose ga, gb;
+  forward_kinematics(skeleton, a, &ga);
+  forward_kinematics(skeleton, b, &gb);
+  double sum = 0.0;
+  for (size_t j = 0; j < ga.positions.size(); ++j)
+    sum += (ga.positions[j] - gb.positions[j]).norm();
+  return sum / static_cast<double>(ga.positions.size());
+}
+
+TEST(ModelInBetweener, ArrivalIsThePredictionBeforeTheCorrection) {
+  const std::vector<EvalClip> clips =
+      read_eval_clips({std::string(MIB_SOURCE_DIR) + "/examples/walk_normal.bvh"}, 1);
+  ASSERT_EQ(clips.size(), 1u);
+  const Clip& clip = clips[0].clip;
+  constexpr int kContext = 10;
+  constexpr int kLength = 30;
+  ASSERT_GT(clip.num_frames(), kContext + kLength + 1);
+  const std::span<const Pose> frames(clip.frames);
+
+  ModelInBetweener model(kModel, ControllerOptions{}, 1);
+  InBetweenBatch batch;
+  batch.skeleton = &clip.skeleton;
+  batch.frame_time = clip.frame_time;
+  const Pose& target = clip.frames[kContext + kLength];
+  batch.requests.push_back({frames.first(kContext), &target, kLength, {}});
+  std::vector<InBetweenAnswer> answers;
+  model.in_between(batch, &answers);
+  ASSERT_EQ(answers.size(), 1u);
+  ASSERT_EQ(answers[0].poses.size(), static_cast<size_t>(kLength));
+  ASSERT_EQ(answers[0].arrival.num_joints(), clip.skeleton.num_joints());
+
+  // The network does not land exactly on the key (centimetres, file units are cm), but near it.
+  const double arrival_cm = mean_joint_distance(clip.skeleton, answers[0].arrival, target);
+  EXPECT_GT(arrival_cm, 0.1);
+  EXPECT_LT(arrival_cm, 60.0);
+  // It continues the motion: one walking frame from the last returned pose (which the output's
+  // blend has pulled toward the key, so the two are not equal either).
+  const double step_cm =
+      mean_joint_distance(clip.skeleton, answers[0].arrival, answers[0].poses.back());
+  EXPECT_GT(step_cm, 0.01);
+  EXPECT_LT(step_cm, 15.0);
+}
+
+TEST(ModelInBetweener, RefusesAnotherSkeleton) {
+  const std::vector<EvalClip> walker =
+      read_eval_clips({mib::test::fixture_path("eval/walker.bvh")}, 1);
+  ModelInBetweener model(kModel, ControllerOptions{}, 1);
+  InBetweenBatch batch;
+  batch.skeleton = &walker[0].clip.skeleton;
+  const std::span<const Pose> frames(walker[0].clip.frames);
+  batch.requests.push_back({frames.first(10), &walker[0].clip.frames[40], 30, {}});
+  std::vector<InBetweenAnswer> answers;
+  EXPECT_THROW(model.in_between(batch, &answers), Error);
+}
+
+}  // namespace
+}  // namespace mib::eval
