@@ -12,7 +12,7 @@ import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 
-import { chromium } from 'playwright-core';
+import { countPixels, createChecks, launchChromium } from './harness.mjs';
 
 const sourceDir = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
 assert.ok(process.env.MIB_BIN, 'set MIB_BIN to the built mib binary');
@@ -53,57 +53,11 @@ const base = await Promise.race([
   sleep(30000).then(() => { throw new Error(`mib serve did not start: ${serverOutput}`); }),
 ]);
 
-const browser = await chromium.launch({
-  executablePath: process.env.MIB_CHROMIUM || '/usr/bin/chromium',
-  headless: true,
-  args: [
-    '--no-sandbox', '--disable-background-networking', '--disable-component-update',
-    '--disable-sync', '--disable-quic', '--no-first-run', '--use-angle=swiftshader',
-    '--enable-unsafe-swiftshader',
-  ],
-});
+const browser = await launchChromium();
 
 const errors = [];
 const remote = [];
-let failed = false;
-
-async function check(name, body) {
-  try {
-    await body();
-    console.log(`ok ${name}`);
-  } catch (error) {
-    failed = true;
-    console.log(`FAILED ${name}: ${error.message}`);
-  }
-}
-
-// Pixels of a PNG screenshot, decoded by the browser itself (no image library needed).
-async function countPixels(png) {
-  const scratch = await browser.newPage();
-  try {
-    return await scratch.evaluate(async ({ base64, bg }) => {
-      const image = new Image();
-      image.src = `data:image/png;base64,${base64}`;
-      await image.decode();
-      const canvas = document.createElement('canvas');
-      canvas.width = image.width;
-      canvas.height = image.height;
-      const context = canvas.getContext('2d');
-      context.drawImage(image, 0, 0);
-      const pixels = context.getImageData(0, 0, image.width, image.height).data;
-      let differing = 0;
-      let body = 0;
-      for (let i = 0; i < pixels.length; i += 4) {
-        const [r, g, b] = [pixels[i], pixels[i + 1], pixels[i + 2]];
-        if (Math.abs(r - bg[0]) + Math.abs(g - bg[1]) + Math.abs(b - bg[2]) > 24) ++differing;
-        if (b > r + 40 && b > g + 10) ++body;  // the skeleton's blue, lit
-      }
-      return { total: pixels.length / 4, differing, body };
-    }, { base64: png.toString('base64'), bg: background });
-  } finally {
-    await scratch.close();
-  }
-}
+const { check, failed } = createChecks();
 
 function bvhFrames(text) {
   assert.match(text, /^HIERARCHY/);
@@ -187,7 +141,7 @@ try {
     await page.click('#play');
     await page.waitForFunction(() => window.mibAuthoring.playing);
     fs.writeFileSync(path.join(tmp, 'stage.png'), png);
-    const { total, differing, body } = await countPixels(png);
+    const { total, differing, body } = await countPixels(browser, png, background);
     assert.ok(differing > total * 0.02, `only ${differing} of ${total} pixels differ from the background`);
     assert.ok(body > 300, `only ${body} pixels have the skeleton's colour`);
   });
@@ -339,4 +293,4 @@ try {
   else fs.rmSync(tmp, { recursive: true, force: true });
 }
 
-process.exit(failed ? 1 : 0);
+process.exit(failed() ? 1 : 0);

@@ -105,7 +105,9 @@ class MoeTrainer {
   RuntimeModel runtime_model() const;
   std::string metadata_json() const;
 
-  // Raw outputs for `count` raw inputs (row-major), in eval mode (no dropout).
+  // Raw outputs for `count` raw inputs (row-major), in eval mode (no dropout): the network's, as
+  // MoeNetwork computes them; with posture_residual the posture block is the change, to which the
+  // runtime adds the input's posture (posture_residual.h).
   std::vector<float> predict(const float* x, int count) const;
   // Every parameter, flattened in a fixed order (for comparing runs).
   std::vector<float> parameters() const;
