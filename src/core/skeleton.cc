@@ -14,6 +14,13 @@ int Skeleton::find(std::string_view name) const {
   return -1;
 }
 
+int Skeleton::chain_end(int index) const {
+  for (std::vector<int> next = children(index); next.size() == 1; next = children(index)) {
+    index = next.front();
+  }
+  return index;
+}
+
 std::vector<int> Skeleton::children(int index) const {
   std::vector<int> result;
   for (int i = index + 1; i < num_joints(); ++i) {

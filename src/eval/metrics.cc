@@ -62,11 +62,7 @@ std::vector<FootPoint> foot_points(const SkeletonProfile& profile, const Skeleto
     // The tip of the foot's chain (the toe, or its end site) is the last part to leave the
     // ground; an ankle rises and moves forward during roll-off while still within 1.5 cm of its
     // standing height, which would count as skating.
-    int tip = joint;
-    for (std::vector<int> children = skeleton.children(tip); children.size() == 1;
-         children = skeleton.children(tip)) {
-      tip = children.front();
-    }
+    const int tip = skeleton.chain_end(joint);
     FootPoint foot;
     foot.joint = tip;
     const auto& end_site = skeleton.joint(tip).end_site;

@@ -26,6 +26,43 @@ Clip make_clip(const Skeleton& skeleton, double frame_time, std::span<const Pose
 
 }  // namespace
 
+const char* foot_ik_mode_name(FootIkMode mode) {
+  switch (mode) {
+    case FootIkMode::kOff:
+      return "off";
+    case FootIkMode::kAnkles:
+      return "ankles";
+    case FootIkMode::kFeet:
+      return "feet";
+    case FootIkMode::kToes:
+      break;
+  }
+  return "toes";
+}
+
+bool parse_foot_ik_mode(std::string_view name, FootIkMode* mode) {
+  for (const FootIkMode m :
+       {FootIkMode::kOff, FootIkMode::kAnkles, FootIkMode::kFeet, FootIkMode::kToes}) {
+    if (name == foot_ik_mode_name(m)) {
+      *mode = m;
+      return true;
+    }
+  }
+  return false;
+}
+
+void set_foot_ik_mode(FootIkMode mode, ControllerOptions* options) {
+  options->foot_ik = mode != FootIkMode::kOff;
+  options->hold_foot_rotation = mode == FootIkMode::kFeet || mode == FootIkMode::kToes;
+  options->toe_plant_height = mode == FootIkMode::kToes ? kToePlantHeight : 0.0;
+}
+
+FootIkMode foot_ik_mode(const ControllerOptions& options) {
+  if (!options.foot_ik) return FootIkMode::kOff;
+  if (!options.hold_foot_rotation) return FootIkMode::kAnkles;
+  return options.toe_plant_height > 0.0 ? FootIkMode::kToes : FootIkMode::kFeet;
+}
+
 ModelInBetweener::ModelInBetweener(const std::string& path, ControllerOptions options, int threads,
                                    bool ground_truth_path)
     : options_(options), threads_(std::max(1, threads)), ground_truth_path_(ground_truth_path) {
@@ -46,6 +83,10 @@ ModelInBetweener::ModelInBetweener(const std::string& path, ControllerOptions op
   if (ground_truth_path_ || options_.trajectory_control != ControllerOptions{}.trajectory_control) {
     name_ += fmt::format("-tau{:g}", options_.trajectory_control);
     notes.push_back(fmt::format("tau {:g}", options_.trajectory_control));
+  }
+  if (const FootIkMode mode = foot_ik_mode(options_); mode != FootIkMode::kFeet) {
+    name_ += fmt::format("-ik-{}", foot_ik_mode_name(mode));
+    notes.push_back(fmt::format("foot IK {}", foot_ik_mode_name(mode)));
   }
   for (size_t i = 0; i < notes.size(); ++i) {
     display_name_ += (i == 0 ? " (" : ", ") + notes[i] + (i + 1 == notes.size() ? ")" : "");

@@ -41,6 +41,8 @@ double smoothstep(double x) {
   return t * t * (3.0 - 2.0 * t);
 }
 
+constexpr double kHighestFloor = 0.1;  // metres above the ground plane
+
 // The reference's contact smoothing: a symmetric cubic ease around 0.5.
 float smooth_contact(float value) {
   const float x = std::clamp(value, 0.0f, 1.0f);
@@ -84,6 +86,8 @@ InBetweeningController::InBetweeningController(const RuntimeModel& model, Contro
   resolve_contact_sensors(model.profile, skeleton_, &sensors_, &error);
   assembler_ = PoseAssembler(skeleton_, model.bone_joints);
   feet_ = FootLocker(skeleton_, model.profile, sensors_, &assembler_);
+  feet_.lock_rotation = options_.hold_foot_rotation;
+  feet_.toe_plant_height = options_.toe_plant_height;
   feet_.max_hip_drop = options_.max_hip_drop;
   effectors_ = EffectorSolver(skeleton_, model.profile, &assembler_);
   in_body_.assign(static_cast<size_t>(skeleton_.num_joints()), 0);
@@ -106,6 +110,7 @@ InBetweeningController::InBetweeningController(const RuntimeModel& model, Contro
   key_styles_.assign(static_cast<size_t>(kPhaseUpdateKeys * d.styles), 0.0f);
   contact_values_.assign(static_cast<size_t>(d.contacts), 0.0f);
   release_.assign(static_cast<size_t>(d.contacts), 1);
+  foot_hold_.assign(static_cast<size_t>(d.contacts), 1.0f);
   phase_updates_.resize(static_cast<size_t>(kPhaseUpdateKeys * d.phase_channels));
   segment_style_.assign(static_cast<size_t>(d.styles), 0.0f);
   current_.resize(d);
@@ -214,6 +219,17 @@ bool InBetweeningController::start(const MotionSequence& context, int frame, std
   load_context(context, frame);
   output_pose_ = state_pose_;
   arrival_pose_ = state_pose_;  // sized now, so that reaching a key allocates nothing
+  foot_pose_ = state_pose_;
+  // Toes are planted near the floor the context stood on: the lowest toe tip of its last second
+  // (characters differ: the tips of LaFAN1's skeleton rest 2 cm above the ground plane, Bandai
+  // Namco's 4 cm), never higher than kHighestFloor above the ground plane.
+  if (feet_.num_feet() > 0) {
+    double lowest = kHighestFloor;
+    for (int g = std::max(0, frame - static_cast<int>(std::lround(fps()))); g <= frame; ++g) {
+      lowest = std::min(lowest, feet_.lowest_toe_tip(context.poses[static_cast<size_t>(g)]));
+    }
+    feet_.floor_height = lowest;
+  }
   feet_.reset(state_pose_);
   frame_ = 0;
   segment_start_ = 0;
@@ -530,15 +546,21 @@ void InBetweeningController::finish_step(const Eigen::VectorXf& output) {
   ++frame_;
 
   assembler_.assemble(bones_, options_.restore_bone_lengths, &state_pose_);
+  GlobalPose* shown = &state_pose_;  // the pose the output is made from
   if (options_.foot_ik && feet_.num_feet() > 0) {
     // Feet unlock toward the end of a segment so that the keyframe's feet can be reached.
     const double left = (target_frame_ - frame_) / duration;
     const double release =
         options_.foot_release > 0.0 ? std::clamp(left / options_.foot_release, 0.0, 1.0) : 1.0;
     for (size_t c = 0; c < contact_values_.size(); ++c) {
-      contact_values_[c] = contacts[c] * (release_[c] ? static_cast<float>(release) : 1.0f);
+      foot_hold_[c] = release_[c] ? static_cast<float>(release) : 1.0f;
+      contact_values_[c] = contacts[c] * foot_hold_[c];
     }
-    feet_.apply(contact_values_, &state_pose_);
+    if (!options_.foot_ik_feedback) {
+      foot_pose_ = state_pose_;  // same sizes: copies without allocating
+      shown = &foot_pose_;
+    }
+    feet_.apply(contact_values_, shown, foot_hold_);
   }
   // The network sees the final pose next frame (keeping its own velocities).
   for (size_t b = 0; b < bones_.size(); ++b) {
@@ -549,8 +571,8 @@ void InBetweeningController::finish_step(const Eigen::VectorXf& output) {
   }
 
   if (frame_ == target_frame_) {
-    reach_error_ = measure_reach(state_pose_);
-    arrival_pose_ = state_pose_;
+    reach_error_ = measure_reach(*shown);
+    arrival_pose_ = *shown;
     if (!key_.partial) {
       // Arrive: the state becomes the keyframe (the network's velocities are kept where the key
       // has none).
@@ -591,8 +613,9 @@ void InBetweeningController::finish_step(const Eigen::VectorXf& output) {
     }
     reach_error_.residual_m = residual;
     feet_.reset(state_pose_);
+    shown = &state_pose_;  // the key as arrived at
   }
-  compose_output();
+  compose_output(*shown);
 }
 
 ReachError InBetweeningController::measure_reach(const GlobalPose& pose) const {
@@ -668,8 +691,8 @@ void InBetweeningController::constrain(double weight, GlobalPose* pose) const {
   for (const EffectorTarget& e : key_.effectors) effectors_.solve(e, w, forward, pose);
 }
 
-void InBetweeningController::compose_output() {
-  output_pose_ = state_pose_;
+void InBetweeningController::compose_output(const GlobalPose& base) {
+  output_pose_ = base;
   const double duration = target_frame_ - segment_start_;
   if (key_.partial) {
     const double window = options_.effector_blend_in * duration;
@@ -684,12 +707,11 @@ void InBetweeningController::compose_output() {
   const double t = 1.0 - left / window;
   for (size_t b = 0; b < bones_.size(); ++b) {
     const size_t j = static_cast<size_t>(model_->bone_joints[b]);
-    output_pose_.rotations[j] =
-        state_pose_.rotations[j].slerp(t, key_.pose.rotations[j]).normalized();
+    output_pose_.rotations[j] = base.rotations[j].slerp(t, key_.pose.rotations[j]).normalized();
   }
   // Positions follow from the blended rotations below the root bone, so bone lengths hold.
   const size_t root = static_cast<size_t>(model_->bone_joints[0]);
-  output_pose_.positions[root] = lerp(state_pose_.positions[root], key_.pose.positions[root], t);
+  output_pose_.positions[root] = lerp(base.positions[root], key_.pose.positions[root], t);
   assembler_.update_descendants(model_->bone_joints[0], &output_pose_);
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace mib {
 namespace {
@@ -88,6 +89,20 @@ FootLocker::FootLocker(const Skeleton& skeleton, const SkeletonProfile& profile,
     foot.knee = knee;
     foot.hip = hip;
     foot.leg_length = skeleton.joint(knee).offset.norm() + skeleton.joint(joint).offset.norm();
+    // Parents come before children: one pass in index order finds every joint below the foot.
+    std::vector<char> below(static_cast<size_t>(skeleton.num_joints()), 0);
+    below[static_cast<size_t>(joint)] = 1;
+    foot.chain.push_back(joint);
+    for (int j = joint + 1; j < skeleton.num_joints(); ++j) {
+      const int parent = skeleton.joint(j).parent;
+      if (parent < 0 || !below[static_cast<size_t>(parent)]) continue;
+      below[static_cast<size_t>(j)] = 1;
+      foot.chain.push_back(j);
+    }
+    foot.held_rotations.assign(foot.chain.size(), Quat::Identity());
+    foot.toe_tip = skeleton.chain_end(joint);
+    const auto& end_site = skeleton.joint(foot.toe_tip).end_site;
+    if (end_site) foot.toe_tip_offset = *end_site;
     feet_.push_back(foot);
   }
 }
@@ -97,24 +112,98 @@ Vec3 FootLocker::sensor_position(const GlobalPose& pose, int foot) const {
   return contact_sensor_position(*skeleton_, pose, sensors_[static_cast<size_t>(f.sensor)]);
 }
 
+Vec3 FootLocker::toe_tip_position(const GlobalPose& pose, int foot) const {
+  const Foot& f = feet_[static_cast<size_t>(foot)];
+  const size_t tip = static_cast<size_t>(f.toe_tip);
+  return pose.positions[tip] + pose.rotations[tip] * f.toe_tip_offset;
+}
+
+double FootLocker::lowest_toe_tip(const GlobalPose& pose) const {
+  double lowest = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < num_feet(); ++i) lowest = std::min(lowest, toe_tip_position(pose, i).y());
+  return lowest;
+}
+
 void FootLocker::reset(const GlobalPose& pose) {
-  for (int i = 0; i < num_feet(); ++i)
-    feet_[static_cast<size_t>(i)].target = sensor_position(pose, i);
+  for (int i = 0; i < num_feet(); ++i) {
+    Foot& foot = feet_[static_cast<size_t>(i)];
+    foot.target = sensor_position(pose, i);
+    for (size_t k = 0; k < foot.chain.size(); ++k) {
+      foot.held_rotations[k] = pose.rotations[static_cast<size_t>(foot.chain[k])];
+    }
+    foot.toe_target = toe_tip_position(pose, i);
+    foot.toe_planted = foot.toe_target.y() < floor_height + toe_plant_height;
+    foot.carry = Vec3::Zero();
+  }
   hip_drop_ = 0.0;
 }
 
-void FootLocker::apply(std::span<const float> contacts, GlobalPose* pose) {
+void FootLocker::hold_rotations(Foot* foot, double contact, GlobalPose* pose) const {
+  for (size_t k = 0; k < foot->chain.size(); ++k) {
+    Quat& predicted = pose->rotations[static_cast<size_t>(foot->chain[k])];
+    foot->held_rotations[k] = foot->held_rotations[k].slerp(1.0 - contact, predicted).normalized();
+    predicted = foot->held_rotations[k];
+  }
+  assembler_->update_descendants(foot->joint, pose);
+}
+
+void FootLocker::plant_toe(Foot* foot, double hold, double contact, GlobalPose* pose) const {
+  const int index = static_cast<int>(foot - feet_.data());
+  const Vec3 tip = toe_tip_position(*pose, index);
+  const bool low = tip.y() < floor_height + toe_plant_height && hold > 0.0;
+  if (!low) foot->toe_planted = false;
+  Vec3 correction = Vec3::Zero();
+  if (foot->toe_planted) {
+    correction = foot->toe_target - tip;
+    correction.y() = 0.0;
+    // Held too far from the prediction: let go (the carried shift fades out below).
+    Vec3 shift = sensor_position(*pose, index) + correction - foot->predicted;
+    shift.y() = 0.0;
+    if (shift.norm() > max_stretch * foot->leg_length) {
+      foot->toe_planted = false;
+      correction = Vec3::Zero();
+    }
+  } else if (low) {  // touches down where it is seen: no jump
+    foot->toe_planted = true;
+  }
+  // A partial hold lets the place follow the prediction, as a contact below 1 lets a foot go.
+  correction *= hold;
+  if (foot->toe_planted) foot->toe_target = tip + correction;
+  if (correction.squaredNorm() >= 1e-10) {
+    solve(*foot, sensor_position(*pose, index) + correction, pose);
+  }
+  // What the foot is shifted by from the prediction is carried into the next frame, where the
+  // ankle starts from it; once neither the toe nor a contact holds it, it fades out.
+  const Vec3 shown = sensor_position(*pose, index);
+  foot->target += (1.0 - contact) * (shown - foot->target);  // a lock starts where the foot is seen
+  foot->carry = shown - foot->predicted;
+  foot->carry.y() = 0.0;
+  if (!foot->toe_planted) foot->carry *= toe_plant_fade + (1.0 - toe_plant_fade) * contact;
+}
+
+void FootLocker::apply(std::span<const float> contacts, GlobalPose* pose,
+                       std::span<const float> hold) {
   // How far the body must come down for every locked leg to reach its target: for a hip at h and
   // a target t, the drop d with |t - (h - d y)| = the leg's reach.
   double needed = 0.0;
   double longest = 0.0;
   for (int i = 0; i < num_feet(); ++i) {
     Foot& foot = feet_[static_cast<size_t>(i)];
-    const Vec3 now = sensor_position(*pose, i);
+    const Vec3 predicted = sensor_position(*pose, i);
+    foot.predicted = predicted;
     const double c =
         std::clamp(static_cast<double>(contacts[static_cast<size_t>(foot.sensor)]), 0.0, 1.0);
-    foot.target = foot.target + (1.0 - c) * (now - foot.target);
-    if ((foot.target - now).norm() > max_stretch * foot.leg_length) foot.target = now;
+    // A free foot follows the prediction, shifted as far as a planted toe held it last frame.
+    foot.target = foot.target + (1.0 - c) * (predicted + foot.carry - foot.target);
+    const bool let_go = (foot.target - predicted).norm() > max_stretch * foot.leg_length;
+    if (let_go) {
+      foot.target = predicted;
+      foot.carry = Vec3::Zero();
+      foot.toe_planted = false;
+    }
+    if (lock_rotation) hold_rotations(&foot, let_go ? 0.0 : c, pose);
+    // An end-site sensor turns with the held rotation.
+    const Vec3 now = lock_rotation ? sensor_position(*pose, i) : predicted;
     longest = std::max(longest, foot.leg_length);
     if ((foot.target - now).squaredNorm() < 1e-10) continue;
     const Vec3 joint_target =
@@ -135,9 +224,16 @@ void FootLocker::apply(std::span<const float> contacts, GlobalPose* pose) {
     assembler_->update_descendants(root_, pose);
   }
   for (int i = 0; i < num_feet(); ++i) {
-    const Foot& foot = feet_[static_cast<size_t>(i)];
-    if ((foot.target - sensor_position(*pose, i)).squaredNorm() < 1e-10) continue;
-    solve(foot, foot.target, pose);
+    Foot& foot = feet_[static_cast<size_t>(i)];
+    if ((foot.target - sensor_position(*pose, i)).squaredNorm() >= 1e-10) {
+      solve(foot, foot.target, pose);
+    }
+    if (toe_plant_height > 0.0) {
+      const size_t s = static_cast<size_t>(foot.sensor);
+      const double h = std::clamp(hold.empty() ? 1.0 : static_cast<double>(hold[s]), 0.0, 1.0);
+      const double c = std::clamp(static_cast<double>(contacts[s]), 0.0, 1.0);
+      plant_toe(&foot, h, c, pose);
+    }
   }
 }
 

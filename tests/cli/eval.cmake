@@ -69,8 +69,19 @@ mib_add_cli_test(eval_model_variants EXIT 0
        --test "$MIB_SOURCE_DIR/examples/run_normal.bvh"
        --model "$MIB_SOURCE_DIR/models/bandai-namco.mib" --trajectory-control 1
        --ground-truth-path --compare-bidirectional --threads 1)
+# The foot IK ablation: one row per mode, named by it (the default, feet, has no suffix).
+mib_add_cli_test(eval_foot_ik_variants EXIT 0
+  OUTPUT "^  model bandai-namco \\(foot IK ankles\\) +[0-9.]+$"
+  ARGS eval -q --protocol long --profile "$MIB_SOURCE_DIR/profiles/bandai-namco.json" --lengths 30
+       --train "$MIB_SOURCE_DIR/examples/walk_normal.bvh"
+       --test "$MIB_SOURCE_DIR/examples/run_normal.bvh"
+       --model "$MIB_SOURCE_DIR/models/bandai-namco.mib" --foot-ik off,ankles,toes --threads 1)
+mib_add_cli_test(eval_foot_ik_unknown_mode EXIT 1
+  OUTPUT "--foot-ik heels: expected off, ankles, feet or toes"
+  ARGS eval --train ${walker} --test ${walker} --model "$MIB_SOURCE_DIR/models/bandai-namco.mib"
+       --foot-ik heels)
 mib_add_cli_test(eval_variants_need_a_model EXIT 1
-  OUTPUT "--trajectory-control, --ground-truth-path and --compare-bidirectional need --model"
+  OUTPUT "--trajectory-control, --ground-truth-path, --compare-bidirectional and --foot-ik need --model"
   ARGS eval --train ${walker} --test ${walker} --baseline interp --ground-truth-path)
 mib_add_cli_test(eval_tau_out_of_range EXIT 1
   OUTPUT "--trajectory-control 2: expected values in \\[0, 1\\]"

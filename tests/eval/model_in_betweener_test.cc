@@ -62,6 +62,27 @@ TEST(ModelInBetweener, ArrivalIsThePredictionBeforeTheCorrection) {
   EXPECT_LT(step_cm, 15.0);
 }
 
+TEST(ModelInBetweener, FootIkModesSetTheControllerAndNameTheVariant) {
+  for (const FootIkMode mode :
+       {FootIkMode::kOff, FootIkMode::kAnkles, FootIkMode::kFeet, FootIkMode::kToes}) {
+    FootIkMode parsed = FootIkMode::kOff;
+    ASSERT_TRUE(parse_foot_ik_mode(foot_ik_mode_name(mode), &parsed));
+    EXPECT_EQ(parsed, mode);
+    ControllerOptions options;
+    set_foot_ik_mode(mode, &options);
+    EXPECT_EQ(foot_ik_mode(options), mode) << foot_ik_mode_name(mode);
+    const ModelInBetweener model(kModel, options, 1);
+    if (mode == FootIkMode::kFeet) {
+      EXPECT_EQ(model.name(), "bandai-namco");  // the runtime's default: no suffix
+    } else {
+      EXPECT_EQ(model.name(), std::string("bandai-namco-ik-") + foot_ik_mode_name(mode));
+    }
+  }
+  EXPECT_EQ(foot_ik_mode(ControllerOptions{}), FootIkMode::kFeet);
+  FootIkMode mode;
+  EXPECT_FALSE(parse_foot_ik_mode("heels", &mode));
+}
+
 TEST(ModelInBetweener, RefusesAnotherSkeleton) {
   const std::vector<EvalClip> walker =
       read_eval_clips({mib::test::fixture_path("eval/walker.bvh")}, 1);

@@ -1,5 +1,5 @@
 // Two-bone IK and foot locking: which sensors are feet, locking, lowering the body for a locked
-// foot out of reach, letting go.
+// foot out of reach, letting go, holding a planted foot's rotation, planting toe tips.
 #include "mib/runtime/foot_ik.h"
 
 #include <gtest/gtest.h>
@@ -67,6 +67,7 @@ struct LockFixture {
 TEST(FootLocker, FindsTheFeetAndLocksThemWhileInContact) {
   LockFixture f;
   FootLocker locker(f.skeleton, test::biped_feature_profile(), f.sensors, &f.assembler);
+  locker.toe_plant_height = 0.0;    // contacts alone (the free foot's tip is near the floor too)
   ASSERT_EQ(locker.num_feet(), 2);  // hands are not feet
   EXPECT_EQ(f.skeleton.joint(f.sensors[static_cast<size_t>(locker.foot_sensor(0))].joint).name,
             "LeftFoot");
@@ -177,6 +178,109 @@ TEST(FootLocker, LetsGoOfTargetsTooFarAway) {
   const std::vector<float> contacts = {0.0f, 0.0f, 1.0f, 1.0f};
   locker.apply(contacts, &pose);
   EXPECT_LT((locker.sensor_position(pose, 0) - foot).norm(), 1e-12);
+}
+
+// The fixture's standing pose with bent knees (the body at `forward` along +Z, `height` up).
+GlobalPose bent_knees_pose(const LockFixture& f, double forward, double height = 0.80,
+                           double left_foot_yaw = 0.0) {
+  Pose local = rest_pose(f.skeleton);
+  local.translations[0] = Vec3(0.0, height, forward);
+  for (const char* side : {"Left", "Right"}) {
+    local.rotations[static_cast<size_t>(f.skeleton.find(std::string(side) + "UpLeg"))] =
+        quat_from_axis_angle(2, -0.3);
+    local.rotations[static_cast<size_t>(f.skeleton.find(std::string(side) + "Leg"))] =
+        quat_from_axis_angle(2, 0.6);
+  }
+  local.rotations[static_cast<size_t>(f.skeleton.find("LeftFoot"))] =
+      quat_from_axis_angle(1, left_foot_yaw);
+  return forward_kinematics(f.skeleton, local);
+}
+
+TEST(FootLocker, APlantedFootKeepsItsRotationWhileThePredictionTurnsIt) {
+  LockFixture f;
+  FootLocker locker(f.skeleton, test::biped_feature_profile(), f.sensors, &f.assembler);
+  locker.toe_plant_height = 0.0;  // the rotation hold alone
+  GlobalPose pose = bent_knees_pose(f, 0.0);
+  locker.reset(pose);
+  const int foot = f.skeleton.find("LeftFoot");
+  const Quat planted = pose.rotations[static_cast<size_t>(foot)];
+  const Vec3 tip = locker.toe_tip_position(pose, 0);
+  const std::vector<float> contacts = {0.0f, 0.0f, 1.0f, 0.0f};  // left foot down
+  for (int step = 1; step <= 5; ++step) {
+    pose = bent_knees_pose(f, 0.0, 0.80, 0.1 * step);  // the prediction swivels the foot
+    locker.apply(contacts, &pose);
+    EXPECT_LT(quat_angle_between(pose.rotations[static_cast<size_t>(foot)], planted), 1e-9);
+    EXPECT_LT((locker.toe_tip_position(pose, 0) - tip).norm(), 1e-9) << step;
+  }
+  // Half a contact lets the rotation follow halfway each frame; none lets it go.
+  const std::vector<float> half = {0.0f, 0.0f, 0.5f, 0.0f};
+  pose = bent_knees_pose(f, 0.0, 0.80, 0.4);
+  locker.apply(half, &pose);
+  EXPECT_NEAR(quat_angle_between(pose.rotations[static_cast<size_t>(foot)], planted), 0.2, 1e-6);
+  const std::vector<float> none = {0.0f, 0.0f, 0.0f, 0.0f};
+  pose = bent_knees_pose(f, 0.0, 0.80, 0.4);
+  locker.apply(none, &pose);
+  EXPECT_NEAR(quat_angle_between(pose.rotations[static_cast<size_t>(foot)], planted), 0.4, 1e-6);
+
+  locker.lock_rotation = false;
+  locker.reset(bent_knees_pose(f, 0.0));
+  pose = bent_knees_pose(f, 0.0, 0.80, 0.3);
+  locker.apply(contacts, &pose);
+  EXPECT_NEAR(quat_angle_between(pose.rotations[static_cast<size_t>(foot)], planted), 0.3, 1e-9);
+}
+
+TEST(FootLocker, PlantsALowToeTipWithoutContactAndFadesItOutWhenItLifts) {
+  LockFixture f;
+  FootLocker locker(f.skeleton, test::biped_feature_profile(), f.sensors, &f.assembler);
+  GlobalPose pose = bent_knees_pose(f, 0.0);
+  locker.floor_height = locker.lowest_toe_tip(pose);
+  locker.reset(pose);  // plants both tips
+  const Vec3 tip = locker.toe_tip_position(pose, 0);
+  const std::vector<float> no_contact = {0.0f, 0.0f, 0.0f, 0.0f};  // e.g. a heel-off
+  for (int step = 1; step <= 3; ++step) {
+    pose = bent_knees_pose(f, 0.01 * step);  // the body (and the predicted feet) slide on
+    const double predicted_height = locker.toe_tip_position(pose, 0).y();
+    locker.apply(no_contact, &pose);
+    const Vec3 now = locker.toe_tip_position(pose, 0);
+    EXPECT_NEAR(now.x(), tip.x(), 1e-9) << step;
+    EXPECT_NEAR(now.z(), tip.z(), 1e-9) << step;
+    EXPECT_NEAR(now.y(), predicted_height, 1e-9) << step;  // height is the prediction's
+  }
+  {  // A contact that comes back now locks the foot where it is seen: no jump.
+    FootLocker held = locker;
+    GlobalPose again = bent_knees_pose(f, 0.04);
+    const Vec3 before = held.sensor_position(pose, 0);
+    const std::vector<float> contact = {0.0f, 0.0f, 1.0f, 0.0f};
+    held.apply(contact, &again);
+    EXPECT_LT((held.sensor_position(again, 0) - before).norm(), 1e-9);
+  }
+  // The prediction lifts the foot clear of the floor: the tip is let go, and the 3 cm it was held
+  // back fade out (by toe_plant_fade a frame, from the frame after it lifted) instead of jumping.
+  double correction = 0.03;
+  for (int step = 0; step < 4; ++step) {
+    pose = bent_knees_pose(f, 0.03, 0.80 + locker.toe_plant_height + 0.01);
+    const Vec3 predicted = locker.toe_tip_position(pose, 0);
+    locker.apply(no_contact, &pose);
+    EXPECT_NEAR((locker.toe_tip_position(pose, 0) - predicted).norm(), correction, 1e-6) << step;
+    correction *= locker.toe_plant_fade;
+  }
+}
+
+TEST(FootLocker, LetsAToeTipSlipThatWouldBeHeldTooFarAndHoldsNoneAtHoldZero) {
+  LockFixture f;
+  for (const bool slip : {true, false}) {
+    FootLocker locker(f.skeleton, test::biped_feature_profile(), f.sensors, &f.assembler);
+    GlobalPose pose = bent_knees_pose(f, 0.0);
+    locker.floor_height = locker.lowest_toe_tip(pose);
+    locker.reset(pose);
+    const std::vector<float> no_contact = {0.0f, 0.0f, 0.0f, 0.0f};
+    const std::vector<float> no_hold = {0.0f, 0.0f, 0.0f, 0.0f};
+    // A step beyond max_stretch of the 0.87 m leg, or a small step with the feet let go (hold 0).
+    pose = bent_knees_pose(f, slip ? 0.5 : 0.01);
+    const Vec3 predicted = locker.toe_tip_position(pose, 0);
+    locker.apply(no_contact, &pose, slip ? std::span<const float>() : no_hold);
+    EXPECT_LT((locker.toe_tip_position(pose, 0) - predicted).norm(), 1e-12) << slip;
+  }
 }
 
 }  // namespace

@@ -51,6 +51,7 @@ struct EvalCommandOptions {
   std::vector<double> trajectory_control;
   bool ground_truth_path = false;
   bool compare_bidirectional = false;
+  std::vector<std::string> foot_ik;  // foot IK modes (model_in_betweener.h); empty: the default
 };
 
 // The in-betweener for a trained model file (the runtime controller).
@@ -63,19 +64,31 @@ std::unique_ptr<eval::InBetweener> load_model(const std::string& path, Controlle
                                                   options.ground_truth_path);
 }
 
-// Every variant of the models the options ask for: one per tau (or the default), each also
-// ego-centric only with --compare-bidirectional.
+// Every variant of the models the options ask for: one per tau (or the default) and foot IK
+// mode (or the default), each also ego-centric only with --compare-bidirectional.
 std::vector<ControllerOptions> model_variants(const EvalCommandOptions& options) {
   std::vector<double> taus = options.trajectory_control;
   if (taus.empty()) taus.push_back(ControllerOptions{}.trajectory_control);
+  std::vector<eval::FootIkMode> modes;
+  for (const std::string& name : options.foot_ik) {
+    eval::FootIkMode mode;
+    if (!eval::parse_foot_ik_mode(name, &mode)) {
+      throw Error(fmt::format("--foot-ik {}: expected off, ankles, feet or toes", name));
+    }
+    modes.push_back(mode);
+  }
+  if (modes.empty()) modes.push_back(eval::foot_ik_mode(ControllerOptions{}));
   std::vector<ControllerOptions> variants;
   for (const bool bidirectional : {true, false}) {
     if (!bidirectional && !options.compare_bidirectional) continue;
     for (const double tau : taus) {
-      ControllerOptions controller;
-      controller.trajectory_control = tau;
-      controller.bidirectional = bidirectional;
-      variants.push_back(controller);
+      for (const eval::FootIkMode mode : modes) {
+        ControllerOptions controller;
+        controller.trajectory_control = tau;
+        controller.bidirectional = bidirectional;
+        eval::set_foot_ik_mode(mode, &controller);
+        variants.push_back(controller);
+      }
     }
   }
   return variants;
@@ -111,6 +124,9 @@ std::string command_line(const EvalCommandOptions& options) {
   }
   if (options.ground_truth_path) text += " --ground-truth-path";
   if (options.compare_bidirectional) text += " --compare-bidirectional";
+  for (size_t i = 0; i < options.foot_ik.size(); ++i) {
+    text += (i == 0 ? " --foot-ik " : ",") + options.foot_ik[i];
+  }
   if (!options.json.empty()) text += " --json " + options.json;
   if (!options.report.empty()) text += " --report " + options.report;
   return text;
@@ -192,9 +208,10 @@ void run_eval(EvalCommandOptions options) {
     owned.push_back(eval::make_baseline(name));
   }
   if (options.models.empty() && (options.ground_truth_path || options.compare_bidirectional ||
-                                 !options.trajectory_control.empty())) {
+                                 !options.trajectory_control.empty() || !options.foot_ik.empty())) {
     throw Error(
-        "--trajectory-control, --ground-truth-path and --compare-bidirectional need --model");
+        "--trajectory-control, --ground-truth-path, --compare-bidirectional and --foot-ik need "
+        "--model");
   }
   for (const double tau : options.trajectory_control) {
     if (!(tau >= 0.0 && tau <= 1.0)) {
@@ -309,6 +326,13 @@ void register_eval_command(CLI::App& app) {
                     "trajectory-control ablation, with --trajectory-control)");
   command->add_flag("--compare-bidirectional", options->compare_bidirectional,
                     "Also run each model with ego-centric predictions only (no goal blend)");
+  command
+      ->add_option("--foot-ik", options->foot_ik,
+                   "Models: foot IK variants, one run of each model per value: off, ankles "
+                   "(locked from predicted contacts), feet (also their rotation held; the "
+                   "default), toes (also toe tips near the floor planted)")
+      ->delimiter(',')
+      ->type_name("MODE,...");
   command->add_option("--threads", options->threads, "Threads reading files and running models")
       ->capture_default_str();
   command->add_flag("-q,--quiet", options->quiet, "No progress on stderr");

@@ -45,6 +45,9 @@ class Skeleton {
   int find(std::string_view name) const;
   // Indices of the direct children of `index`, in order.
   std::vector<int> children(int index) const;
+  // The end of the chain from `index` down through only children (a foot's toe, a finger's tip):
+  // `index` itself when it has none or several.
+  int chain_end(int index) const;
   // True if the joint has any position channel (its local translation is animated).
   bool has_translation_channels(int index) const;
 

@@ -13,12 +13,24 @@
 
 #include <memory>
 #include <string>
+#include <string_view>
 
 #include "mib/eval/in_betweener.h"
 #include "mib/runtime/controller.h"
 #include "mib/runtime/model.h"
 
 namespace mib::eval {
+
+// The foot IK variants of the ablation (`mib eval --foot-ik`, runtime/foot_ik.h): none; ankles
+// locked from the predicted contacts (the reference's post-processing); also the planted foot's
+// rotation held (the runtime's default); also toe tips near the floor planted.
+enum class FootIkMode { kOff, kAnkles, kFeet, kToes };
+const char* foot_ik_mode_name(FootIkMode mode);  // "off", "ankles", "feet", "toes"
+// False for a name that is none of those.
+bool parse_foot_ik_mode(std::string_view name, FootIkMode* mode);
+// Sets the controller's foot IK options to `mode` (the runtime's defaults for kFeet).
+void set_foot_ik_mode(FootIkMode mode, ControllerOptions* options);
+FootIkMode foot_ik_mode(const ControllerOptions& options);
 
 class ModelInBetweener : public InBetweener {
  public:

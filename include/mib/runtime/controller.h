@@ -88,11 +88,25 @@ struct PathPoint {
 };
 using RootPath = std::function<PathPoint(double time)>;
 
+// A toe plant height for ControllerOptions::toe_plant_height: the foot skate metric's 1.5 cm
+// and a little more.
+inline constexpr double kToePlantHeight = 0.02;
+
 struct ControllerOptions {
   MoeOptions network;
-  bool bidirectional = true;  // blend toward the goal-centric predictions
-  bool foot_ik = true;        // lock feet from predicted contacts
-  double max_hip_drop = 0.1;  // foot IK may lower the body by this part of the leg (foot_ik.h)
+  bool bidirectional = true;       // blend toward the goal-centric predictions
+  bool foot_ik = true;             // lock feet from predicted contacts
+  double max_hip_drop = 0.1;       // foot IK may lower the body by this part of the leg (foot_ik.h)
+  bool hold_foot_rotation = true;  // a foot in contact keeps its world rotation (foot_ik.h)
+  // Toe tips within this height (metres) of the floor are planted (foot_ik.h; 0: never; e.g.
+  // kToePlantHeight). The floor is the lowest toe tip of the context's last second. Off by
+  // default: with the IK fed back, the shift that holding the toes takes pulls the body off the
+  // network's motion (LaFAN1 validation: L2P at 30 frames 2.51 against 2.29; RESULTS.md 0f).
+  double toe_plant_height = 0.0;
+  // Whether the network reads the pose after foot IK next frame, or (false) its own prediction,
+  // foot IK then only shaping the output. Not fed back, the network's feet wander off their locks
+  // until the locks let go, and the feet jump (RESULTS.md 0f).
+  bool foot_ik_feedback = true;
   bool restore_bone_lengths = true;
   double blend_in = 0.1;             // output blends into the key over this part of a segment
   double effector_blend_in = 0.25;   // a partial key's correction blends in over this last part
@@ -222,7 +236,8 @@ class InBetweeningController {
   // reference's midpoint).
   void update_phases(bool shift_contacts, float pull);
   void apply_path_and_style();
-  void compose_output();
+  // The output pose: `base` (the state, or the state with foot IK), blended into the key.
+  void compose_output(const GlobalPose& base);
 
   const RuntimeModel* model_;
   ControllerOptions options_;
@@ -271,7 +286,9 @@ class InBetweeningController {
   std::vector<TrajectoryKey> ego_keys_, goal_keys_;
   std::vector<float> key_styles_;
   std::vector<float> contact_values_;
-  std::vector<char> release_;  // per contact: unlocks toward the key (its foot is constrained)
+  std::vector<char> release_;     // per contact: unlocks toward the key (its foot is constrained)
+  std::vector<float> foot_hold_;  // per contact: how firmly its foot is held this frame
+  GlobalPose foot_pose_;          // the state after foot IK, without foot_ik_feedback
   std::vector<PhaseUpdate> phase_updates_;
 };
 

@@ -17,6 +17,22 @@
 // cannot hold it alone and the foot would be dragged along: the whole body is lowered instead, by
 // the least that lets every locked leg reach (at most `max_hip_drop` of the leg length), and
 // rises back over a few frames once the legs reach again.
+//
+// A foot in contact also keeps its world rotation, and that of the bones below it (the toes):
+//   rotation <- slerp(rotation, predicted rotation, 1 - c)
+// so a planted foot does not swivel or rock on the floor while the network's prediction of it
+// wavers. Locking the ankle alone left the toes sliding as the foot turned about it.
+//
+// Toe planting: the toe tip (the end of the chain below the foot, its end site if it has one) is
+// held where it touched the floor for as long as it stays within `toe_plant_height` of
+// `floor_height`, whatever the predicted contact says: it is what rests on the floor through a
+// heel-off, when the ankle already lifts and its contact has ended. The leg is solved so that the
+// tip keeps its horizontal place (the foot's rotation is the prediction's); height is left to the
+// prediction. The shift from the prediction that holding the tip took is carried into the next
+// frame, where the ankle starts from it, so that the foot never jumps when its contact comes or
+// goes. A tip that would have to be held further than `max_stretch` of the leg length from the
+// prediction is let go, and a shift nothing holds any more fades out (`toe_plant_fade` per frame)
+// instead of snapping back.
 #ifndef MIB_RUNTIME_FOOT_IK_H_
 #define MIB_RUNTIME_FOOT_IK_H_
 
@@ -46,17 +62,28 @@ class FootLocker {
   // The contact-feature index of each foot.
   int foot_sensor(int foot) const { return feet_[static_cast<size_t>(foot)].sensor; }
 
-  // Lock targets at the feet of `pose` (a fresh start or a jump).
+  // Lock targets at the feet of `pose` (a fresh start or a jump); toe tips near the floor are
+  // planted where they are (set floor_height first).
   void reset(const GlobalPose& pose);
   // Updates the targets from `contacts` (one per sensor, in [0, 1]) and solves the legs of
-  // `pose`. Allocates nothing.
-  void apply(std::span<const float> contacts, GlobalPose* pose);
+  // `pose`. `hold` (one per sensor, in [0, 1]; empty: all 1) scales the toe planting of each
+  // foot: below 1 a planted toe follows the prediction as a foot with contact `hold` would, so
+  // that the feet can be let go toward a keyframe. Allocates nothing.
+  void apply(std::span<const float> contacts, GlobalPose* pose, std::span<const float> hold = {});
 
   // Where the sensor of `foot` is on `pose`.
   Vec3 sensor_position(const GlobalPose& pose, int foot) const;
+  // Where the toe tip of `foot` is on `pose`.
+  Vec3 toe_tip_position(const GlobalPose& pose, int foot) const;
+  // The height of the lowest toe tip of `pose` (infinity without feet).
+  double lowest_toe_tip(const GlobalPose& pose) const;
 
   double max_stretch = 0.35;                     // of the leg length
   double max_hip_drop = 0.1;                     // of the leg length (0: never lower the body)
+  bool lock_rotation = true;                     // planted feet keep their world rotation
+  double floor_height = 0.0;                     // metres (the controller sets it from the context)
+  double toe_plant_height = 0.02;                // metres above the floor (0: no toe planting)
+  double toe_plant_fade = 0.5;                   // per frame, of a released tip's correction
   double hip_drop() const { return hip_drop_; }  // metres, of the last apply()
 
  private:
@@ -67,7 +94,18 @@ class FootLocker {
     int hip = -1;     // the knee's parent
     Vec3 target = Vec3::Zero();
     double leg_length = 0.0;
+    // The foot joint and every joint below it, and the world rotations they are held at.
+    std::vector<int> chain;
+    std::vector<Quat> held_rotations;
+    int toe_tip = -1;  // the joint at the end of the chain
+    Vec3 toe_tip_offset = Vec3::Zero();
+    bool toe_planted = false;
+    Vec3 toe_target = Vec3::Zero();  // where a planted tip is held
+    Vec3 carry = Vec3::Zero();       // horizontal shift from the prediction, into the next frame
+    Vec3 predicted = Vec3::Zero();   // the sensor as predicted, this frame
   };
+  void hold_rotations(Foot* foot, double contact, GlobalPose* pose) const;
+  void plant_toe(Foot* foot, double hold, double contact, GlobalPose* pose) const;
   void solve(const Foot& foot, const Vec3& sensor_target, GlobalPose* pose) const;
 
   const Skeleton* skeleton_ = nullptr;
