@@ -97,7 +97,7 @@ struct ControllerOptions {
   bool bidirectional = true;       // blend toward the goal-centric predictions
   bool foot_ik = true;             // lock feet from predicted contacts
   double max_hip_drop = 0.1;       // foot IK may lower the body by this part of the leg (foot_ik.h)
-  bool hold_foot_rotation = true;  // a foot in contact keeps its world rotation (foot_ik.h)
+  bool hold_foot_rotation = true;  // a biped's foot in contact keeps its world rotation (foot_ik.h)
   // Toe tips within this height (metres) of the floor are planted (foot_ik.h; 0: never; e.g.
   // kToePlantHeight). The floor is the lowest toe tip of the context's last second. Off by
   // default: with the IK fed back, the shift that holding the toes takes pulls the body off the
