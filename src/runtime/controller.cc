@@ -86,10 +86,7 @@ InBetweeningController::InBetweeningController(const RuntimeModel& model, Contro
   resolve_contact_sensors(model.profile, skeleton_, &sensors_, &error);
   assembler_ = PoseAssembler(skeleton_, model.bone_joints);
   feet_ = FootLocker(skeleton_, model.profile, sensors_, &assembler_);
-  // Bipeds only: a quadruped's paw rolls over its pad while it stands (on the MANN dog holding
-  // it raised foot skate by 8 % and L2P by 3 %, RESULTS.md section 4).
-  feet_.lock_rotation =
-      options_.hold_foot_rotation && model.profile.facing == FacingMethod::kHipsAndShoulders;
+  feet_.lock_rotation = options_.hold_foot_rotation;
   feet_.toe_plant_height = options_.toe_plant_height;
   feet_.max_hip_drop = options_.max_hip_drop;
   effectors_ = EffectorSolver(skeleton_, model.profile, &assembler_);

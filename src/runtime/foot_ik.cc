@@ -76,7 +76,8 @@ FootLocker::FootLocker(const Skeleton& skeleton, const SkeletonProfile& profile,
     : skeleton_(&skeleton),
       assembler_(assembler),
       sensors_(sensors),
-      root_(skeleton.find(profile.root_bone)) {
+      root_(skeleton.find(profile.root_bone)),
+      biped_(profile.facing == FacingMethod::kHipsAndShoulders) {
   for (size_t s = 0; s < sensors.size(); ++s) {
     const int joint = sensors[s].joint;
     if (!is_foot_joint(skeleton, profile, joint)) continue;
@@ -201,9 +202,10 @@ void FootLocker::apply(std::span<const float> contacts, GlobalPose* pose,
       foot.carry = Vec3::Zero();
       foot.toe_planted = false;
     }
-    if (lock_rotation) hold_rotations(&foot, let_go ? 0.0 : c, pose);
+    const bool held = lock_rotation && biped_;
+    if (held) hold_rotations(&foot, let_go ? 0.0 : c, pose);
     // An end-site sensor turns with the held rotation.
-    const Vec3 now = lock_rotation ? sensor_position(*pose, i) : predicted;
+    const Vec3 now = held ? sensor_position(*pose, i) : predicted;
     longest = std::max(longest, foot.leg_length);
     if ((foot.target - now).squaredNorm() < 1e-10) continue;
     const Vec3 joint_target =

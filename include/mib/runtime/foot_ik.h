@@ -18,10 +18,13 @@
 // the least that lets every locked leg reach (at most `max_hip_drop` of the leg length), and
 // rises back over a few frames once the legs reach again.
 //
-// A foot in contact also keeps its world rotation, and that of the bones below it (the toes):
+// A biped's foot in contact also keeps its world rotation, and that of the bones below it (the
+// toes):
 //   rotation <- slerp(rotation, predicted rotation, 1 - c)
 // so a planted foot does not swivel or rock on the floor while the network's prediction of it
-// wavers. Locking the ankle alone left the toes sliding as the foot turned about it.
+// wavers. Locking the ankle alone left the toes sliding as the foot turned about it. A
+// quadruped's paws are not held: a paw rolls over its pad while it stands (on the MANN dog
+// holding it raised foot skate by 8 % and L2P by 3 %, RESULTS.md section 0f).
 //
 // Toe planting: the toe tip (the end of the chain below the foot, its end site if it has one) is
 // held where it touched the floor for as long as it stays within `toe_plant_height` of
@@ -80,7 +83,7 @@ class FootLocker {
 
   double max_stretch = 0.35;                     // of the leg length
   double max_hip_drop = 0.1;                     // of the leg length (0: never lower the body)
-  bool lock_rotation = true;                     // planted feet keep their world rotation
+  bool lock_rotation = true;                     // a biped's planted feet keep their rotation
   double floor_height = 0.0;                     // metres (the controller sets it from the context)
   double toe_plant_height = 0.02;                // metres above the floor (0: no toe planting)
   double toe_plant_fade = 0.5;                   // per frame, of a released tip's correction
@@ -112,7 +115,8 @@ class FootLocker {
   const PoseAssembler* assembler_ = nullptr;
   std::vector<ContactSensor> sensors_;
   std::vector<Foot> feet_;
-  int root_ = -1;  // the profile's root bone: lowering it lowers the body
+  int root_ = -1;      // the profile's root bone: lowering it lowers the body
+  bool biped_ = true;  // hips-and-shoulders facing: feet whose rotation can be held
   double hip_drop_ = 0.0;
 };
 
