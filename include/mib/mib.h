@@ -88,6 +88,9 @@ int mib_last_reach_error(const mib_character* character, double* position, doubl
 int mib_step(mib_character* character);
 /* Frames left until the keyframe (0 when it was reached). */
 int mib_frames_to_target(const mib_character* character);
+/* Steps since mib_start on which the model diverged (an output no character could take, replaced
+ * by the last sane one); 0 for a healthy model. */
+int mib_diverged_frames(const mib_character* character);
 
 /* The current pose: joints x 4 rotation floats and joints x 3 translation floats. */
 int mib_get_pose(const mib_character* character, float* rotations, float* translations);

@@ -217,6 +217,7 @@ KeysGeneration generate_from_keys(const RuntimeModel& model, const KeysFile& pla
   KeysGeneration out;
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   out.generated_steps = static_cast<int>(generated.frames.size()) - 1;
+  out.diverged_frames = controller.diverged_frames();
   out.reach = generated.reach;
   out.skeleton_metres = controller.skeleton();
 

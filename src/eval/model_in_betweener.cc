@@ -88,6 +88,10 @@ ModelInBetweener::ModelInBetweener(const std::string& path, ControllerOptions op
     name_ += fmt::format("-ik-{}", foot_ik_mode_name(mode));
     notes.push_back(fmt::format("foot IK {}", foot_ik_mode_name(mode)));
   }
+  if (options_.inertialization != ControllerOptions{}.inertialization) {
+    name_ += fmt::format("-in{:g}", options_.inertialization);
+    notes.push_back(fmt::format("inertialization {:g} s", options_.inertialization));
+  }
   for (size_t i = 0; i < notes.size(); ++i) {
     display_name_ += (i == 0 ? " (" : ", ") + notes[i] + (i + 1 == notes.size() ? ")" : "");
   }
@@ -161,6 +165,8 @@ void ModelInBetweener::in_between(const InBetweenBatch& batch, std::vector<InBet
         previous = &poses.back();
       }
       (*out)[i].arrival = controller.clip_pose(controller.arrival_pose());
+      frames_stepped_ += request.length + 1;
+      diverged_frames_ += controller.diverged_frames();
       controller.set_path({});  // it refers to this request's `whole`
     }
   };

@@ -290,6 +290,10 @@ int mib_frames_to_target(const mib_character* character) {
   return character ? std::max(0, character->controller->frames_to_target()) : 0;
 }
 
+int mib_diverged_frames(const mib_character* character) {
+  return character ? character->controller->diverged_frames() : 0;
+}
+
 int mib_get_pose(const mib_character* character, float* rotations, float* translations) {
   if (!character || !rotations || !translations) {
     return fail(MIB_ERROR_ARGUMENT, "mib_get_pose: null argument");

@@ -35,6 +35,18 @@ void ControlSeries::fill(const RootTransform& root, std::span<const float> style
   }
 }
 
+void ControlSeries::extrapolate_past_phases(int first) {
+  for (int c = 0; c < channels_; ++c) {
+    const PhaseSample from = phase(first, c);
+    for (int i = 0; i < first; ++i) {
+      PhaseSample& p = phase(i, c);
+      p = from;
+      p.phase = wrap_phase(static_cast<double>(from.phase) -
+                           static_cast<double>(from.frequency) * (first - i) / fps_);
+    }
+  }
+}
+
 void ControlSeries::shift_trajectory() {
   std::rotate(roots_.begin(), roots_.begin() + 1, roots_.end());
   roots_.back() = roots_[roots_.size() - 2];

@@ -104,6 +104,7 @@ InBetweeningController::InBetweeningController(const RuntimeModel& model, Contro
   series_ = ControlSeries(d, model.profile.frame_rate);
   bones_.resize(static_cast<size_t>(d.joints));
   ego_bones_.resize(static_cast<size_t>(d.joints));
+  inertia_rotations_.assign(static_cast<size_t>(d.joints), Vec3::Zero());
   goal_bones_.resize(static_cast<size_t>(d.joints));
   ego_keys_.resize(kFutureKeys);
   goal_keys_.resize(kFutureKeys);
@@ -118,6 +119,16 @@ InBetweeningController::InBetweeningController(const RuntimeModel& model, Contro
   target_.resize(d.joints);
   x_.setZero(layout_.input_size());
   y_.setZero(layout_.output_size());
+  last_sane_output_ = model.weights.output_mean;
+  // The furthest a joint can be from the root bone along the skeleton's bones.
+  std::vector<double> along(static_cast<size_t>(skeleton_.num_joints()), 0.0);
+  for (int j = 0; j < skeleton_.num_joints(); ++j) {
+    const int parent = skeleton_.joint(j).parent;
+    if (parent < 0 || !in_body_[static_cast<size_t>(j)] || j == root_joint_) continue;
+    along[static_cast<size_t>(j)] =
+        along[static_cast<size_t>(parent)] + skeleton_.joint(j).offset.norm();
+    body_reach_ = std::max(body_reach_, along[static_cast<size_t>(j)]);
+  }
   const int n = skeleton_.num_joints();
   state_pose_.positions.assign(static_cast<size_t>(n), Vec3::Zero());
   state_pose_.rotations.assign(static_cast<size_t>(n), Quat::Identity());
@@ -204,6 +215,9 @@ bool InBetweeningController::start(const MotionSequence& context, int frame, std
   // Teacher-forced warm-up: the network steps through the context frames before `frame`, aiming
   // at `frame` itself (a real future pose, as in training), and only its phase updates are kept.
   // This bootstraps the phase manifold from the motion instead of starting at zero amplitude.
+  // The phases of the second before the warm-up's first frame (the network reads them from 1 s
+  // back; a benchmark's context is 10 frames) are taken to be those of the same periodic motion:
+  // zero amplitude there is a state training never showed the gating network.
   if (model_->dims.phase_channels > 0 && options_.phase_warmup_frames > 0) {
     const KeyPose aim = key_pose_at_frame(context, model_->bone_joints, frame);
     set_target_state(aim);
@@ -213,10 +227,17 @@ bool InBetweeningController::start(const MotionSequence& context, int frame, std
         load_context(context, g);
         run_network(static_cast<double>(frame - g) / fps());
         update_phases(false, options_.phase_warmup_pull);
+        if (pass == 0) series_.extrapolate_past_phases(series_.pivot() - (g - first));
       }
     }
   }
+  if (frame > 0) {
+    load_context(context, frame - 1);
+    earlier_output_ = state_pose_;
+  }
   load_context(context, frame);
+  if (frame == 0) earlier_output_ = state_pose_;
+  previous_output_ = state_pose_;
   output_pose_ = state_pose_;
   arrival_pose_ = state_pose_;  // sized now, so that reaching a key allocates nothing
   foot_pose_ = state_pose_;
@@ -235,6 +256,8 @@ bool InBetweeningController::start(const MotionSequence& context, int frame, std
   segment_start_ = 0;
   target_frame_ = 0;
   reach_error_ = {};
+  last_sane_output_ = model_->weights.output_mean;
+  diverged_frames_ = 0;
   return true;
 }
 
@@ -466,9 +489,36 @@ bool InBetweeningController::begin_step() {
   return true;
 }
 
+bool InBetweeningController::output_is_sane() {
+  if (!y_.allFinite()) return false;
+  RootPrediction next;
+  if (!decode_root(layout_, y_, root_, &next)) return false;
+  const double dt = 1.0 / fps();
+  if ((next.root.position - root_.position).norm() > kMaxSaneSpeed * dt) return false;
+  if (!decode_posture(layout_, y_, next.root, ego_bones_)) return false;
+  // Bones are placed relative to the ground under the body: the root bone stands about a leg
+  // above it, every other joint at most body_reach_ from the root bone.
+  const double radius = 3.0 * body_reach_ + 1.0;
+  for (const BoneState& bone : ego_bones_) {
+    if ((bone.position - next.root.position).norm() > radius) return false;
+    if (bone.velocity.norm() > kMaxSaneSpeed) return false;
+  }
+  return true;
+}
+
 void InBetweeningController::finish_step(const Eigen::VectorXf& output) {
   if (&output != &y_) y_ = output;
   if (model_->posture_residual) add_posture_residual();
+  // A model driven far off its training data can diverge, its outputs growing frame after frame
+  // until they overflow. An output no character could take (not finite, the root moving faster
+  // than kMaxSaneSpeed, a bone far outside the body's reach) is replaced by the last sane one,
+  // which moves the character on as the frame before did, and counted.
+  if (output_is_sane()) {
+    last_sane_output_ = y_;
+  } else {
+    y_ = last_sane_output_;
+    ++diverged_frames_;
+  }
   const double fps_value = fps();
   const double duration = target_frame_ - segment_start_;
   const double elapsed = frame_ + 1 - segment_start_;
@@ -547,7 +597,13 @@ void InBetweeningController::finish_step(const Eigen::VectorXf& output) {
 
   assembler_.assemble(bones_, options_.restore_bone_lengths, &state_pose_);
   GlobalPose* shown = &state_pose_;  // the pose the output is made from
-  if (options_.foot_ik && feet_.num_feet() > 0) {
+  const bool foot_ik = options_.foot_ik && feet_.num_feet() > 0;
+  if (foot_ik && !options_.foot_ik_feedback) {
+    foot_pose_ = state_pose_;  // same sizes: copies without allocating
+    shown = &foot_pose_;
+  }
+  inertialize(shown);
+  if (foot_ik) {
     // Feet unlock toward the end of a segment so that the keyframe's feet can be reached.
     const double left = (target_frame_ - frame_) / duration;
     const double release =
@@ -555,10 +611,6 @@ void InBetweeningController::finish_step(const Eigen::VectorXf& output) {
     for (size_t c = 0; c < contact_values_.size(); ++c) {
       foot_hold_[c] = release_[c] ? static_cast<float>(release) : 1.0f;
       contact_values_[c] = contacts[c] * foot_hold_[c];
-    }
-    if (!options_.foot_ik_feedback) {
-      foot_pose_ = state_pose_;  // same sizes: copies without allocating
-      shown = &foot_pose_;
     }
     feet_.apply(contact_values_, shown, foot_hold_);
   }
@@ -616,6 +668,40 @@ void InBetweeningController::finish_step(const Eigen::VectorXf& output) {
     shown = &state_pose_;  // the key as arrived at
   }
   compose_output(*shown);
+  std::swap(earlier_output_, previous_output_);
+  previous_output_ = output_pose_;  // same sizes: copies without allocating
+}
+
+void InBetweeningController::inertialize(GlobalPose* pose) {
+  if (options_.inertialization <= 0.0) return;
+  const int steps = frame_ - segment_start_ - 1;  // steps of this segment before this one
+  const size_t root = static_cast<size_t>(model_->bone_joints[0]);
+  if (steps == 0) {
+    // The motion shown so far, carried on one frame at its velocity, against the prediction.
+    for (size_t b = 0; b < bones_.size(); ++b) {
+      const size_t j = static_cast<size_t>(model_->bone_joints[b]);
+      const Quat turn = previous_output_.rotations[j] * earlier_output_.rotations[j].conjugate();
+      const Quat expected = (turn * previous_output_.rotations[j]).normalized();
+      const Eigen::AngleAxisd offset((expected * pose->rotations[j].conjugate()).normalized());
+      inertia_rotations_[b] = offset.angle() * offset.axis();
+    }
+    inertia_position_ = 2.0 * previous_output_.positions[root] - earlier_output_.positions[root] -
+                        pose->positions[root];
+  }
+  // A critically damped decay, (1 + u) e^-u, at 10 % after `inertialization` seconds.
+  const double u = 3.89 * steps / (options_.inertialization * fps());
+  const double weight = (1.0 + u) * std::exp(-u);
+  if (weight < 1e-3) return;
+  for (size_t b = 0; b < bones_.size(); ++b) {
+    const Vec3 offset = weight * inertia_rotations_[b];
+    const double angle = offset.norm();
+    if (angle < 1e-9) continue;
+    const size_t j = static_cast<size_t>(model_->bone_joints[b]);
+    pose->rotations[j] =
+        (Quat(Eigen::AngleAxisd(angle, offset / angle)) * pose->rotations[j]).normalized();
+  }
+  pose->positions[root] += weight * inertia_position_;
+  assembler_.update_descendants(model_->bone_joints[0], pose);
 }
 
 ReachError InBetweeningController::measure_reach(const GlobalPose& pose) const {

@@ -195,12 +195,20 @@ void FootLocker::apply(std::span<const float> contacts, GlobalPose* pose,
     const double c =
         std::clamp(static_cast<double>(contacts[static_cast<size_t>(foot.sensor)]), 0.0, 1.0);
     // A free foot follows the prediction, shifted as far as a planted toe held it last frame.
-    foot.target = foot.target + (1.0 - c) * (predicted + foot.carry - foot.target);
-    const bool let_go = (foot.target - predicted).norm() > max_stretch * foot.leg_length;
+    foot.target += (1.0 - c) * (predicted + foot.carry - foot.target);
+    // A lock the body has moved too far from is dragged along at the limit: letting it go would
+    // make the foot jump. Only a target further than twice the limit, which no drift reaches in
+    // one frame (a jump of the whole body), is let go at once.
+    const double limit = max_stretch * foot.leg_length;
+    const Vec3 shift = foot.target - predicted;
+    const double distance = shift.norm();
+    const bool let_go = distance > 2.0 * limit;
     if (let_go) {
       foot.target = predicted;
       foot.carry = Vec3::Zero();
       foot.toe_planted = false;
+    } else if (distance > limit) {
+      foot.target = predicted + shift * (limit / distance);
     }
     const bool held = lock_rotation && biped_;
     if (held) hold_rotations(&foot, let_go ? 0.0 : c, pose);

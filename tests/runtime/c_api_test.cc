@@ -70,6 +70,8 @@ TEST(CApi, StartsStepsToTheKeyAndReturnsPoses) {
     ASSERT_EQ(mib_get_positions(c, positions.data()), MIB_OK);
     for (float p : positions) ASSERT_TRUE(std::isfinite(p));
   }
+  EXPECT_EQ(mib_diverged_frames(c), 0);
+  EXPECT_EQ(mib_diverged_frames(nullptr), 0);
   std::vector<float> out_rotations(static_cast<size_t>(4 * joints));
   std::vector<float> out_translations(static_cast<size_t>(3 * joints));
   ASSERT_EQ(mib_get_pose(c, out_rotations.data(), out_translations.data()), MIB_OK);

@@ -59,4 +59,22 @@ TEST(ControlSeries, ShiftsThePastAndInterpolatesTheFuture) {
 }
 
 }  // namespace
+TEST(ControlSeries, ExtrapolatesPastPhasesAsOnePeriodicMotion) {
+  const FeatureDims dims{.joints = 1, .contacts = 1, .phase_channels = 2, .styles = 0};
+  ControlSeries series(dims, 30.0);
+  const int first = series.pivot() - 8;
+  series.phase(first, 0) = PhaseSample{.phase = 0.1f, .frequency = 1.5f, .amplitude = 0.7f};
+  series.phase(first, 1) = PhaseSample{.phase = 0.9f, .frequency = 0.0f, .amplitude = 0.2f};
+  series.phase(first + 1, 0) = PhaseSample{.phase = 0.3f, .frequency = 2.0f, .amplitude = 0.4f};
+  series.extrapolate_past_phases(first);
+  // 1.5 Hz, 3 frames (0.1 s) back: 0.15 of a cycle earlier, wrapped into [0, 1).
+  EXPECT_NEAR(series.phase(first - 3, 0).phase, 0.95f, 1e-6);
+  EXPECT_EQ(series.phase(first - 3, 0).amplitude, 0.7f);
+  EXPECT_EQ(series.phase(first - 3, 0).frequency, 1.5f);
+  EXPECT_NEAR(series.phase(0, 0).phase, wrap_phase(0.1 - 1.5 * first / 30.0), 1e-6);
+  EXPECT_EQ(series.phase(0, 1).phase, 0.9f);  // a still channel stays where it is
+  EXPECT_EQ(series.phase(0, 1).amplitude, 0.2f);
+  EXPECT_EQ(series.phase(first + 1, 0).phase, 0.3f);  // later samples are left alone
+}
+
 }  // namespace mib

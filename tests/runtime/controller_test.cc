@@ -14,6 +14,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <new>
 #include <random>
 
@@ -125,6 +126,96 @@ TEST(InBetweeningController, StaysFiniteOverAMinuteOfRandomKeyframes) {
       ASSERT_TRUE(controller.gate().allFinite());
     }
   }
+}
+
+// Steps `controller` to a key 60 frames on; false at the first non-finite pose. `max_step` gets
+// the longest root step (metres) of the state.
+bool run_to_key(const Fixture& f, InBetweeningController* controller, double* max_step) {
+  std::string error;
+  EXPECT_TRUE(controller->start(f.sequence, 40, &error)) << error;
+  const KeyPose key = key_pose_at_frame(f.sequence, f.model.bone_joints, 100);
+  EXPECT_TRUE(controller->set_target(key, 60, {}, &error)) << error;
+  *max_step = 0.0;
+  while (controller->frames_to_target() > 1) {  // the last step sets the state to the key
+    const Vec3 before = controller->root().position;
+    controller->step();
+    if (!pose_finite(controller->pose())) return false;
+    *max_step = std::max(*max_step, (controller->root().position - before).norm());
+  }
+  controller->step();
+  return pose_finite(controller->pose());
+}
+
+TEST(InBetweeningController, ReplacesTheOutputsOfADivergingModelAndCountsThem) {
+  const Fixture f;
+  double max_step = 0.0;
+  InBetweeningController healthy(f.model);
+  ASSERT_TRUE(run_to_key(f, &healthy, &max_step));
+  EXPECT_EQ(healthy.diverged_frames(), 0);
+  // Outputs blown up (a model diverging far from its training data), or not numbers at all.
+  RuntimeModel exploding = f.model;
+  exploding.weights.output_std *= 1e25f;
+  RuntimeModel broken = f.model;
+  broken.weights.main[2].experts[0].bias[0] = std::numeric_limits<float>::quiet_NaN();
+  for (const RuntimeModel* model : {&exploding, &broken}) {
+    InBetweeningController controller(*model);
+    ASSERT_TRUE(run_to_key(f, &controller, &max_step));
+    EXPECT_EQ(controller.diverged_frames(), 60);
+    EXPECT_LT(max_step, kMaxSaneSpeed / f.model.profile.frame_rate);
+    // A new start counts afresh.
+    std::string error;
+    ASSERT_TRUE(controller.start(f.sequence, 40, &error)) << error;
+    EXPECT_EQ(controller.diverged_frames(), 0);
+  }
+}
+
+// `last` carried on one frame at the velocity it had since `earlier`, for joint `j`.
+Vec3 extrapolated_position(const GlobalPose& earlier, const GlobalPose& last, size_t j) {
+  return 2.0 * last.positions[j] - earlier.positions[j];
+}
+Quat extrapolated_rotation(const GlobalPose& earlier, const GlobalPose& last, size_t j) {
+  return (last.rotations[j] * earlier.rotations[j].conjugate() * last.rotations[j]).normalized();
+}
+
+TEST(InBetweeningController, EasesFromTheMotionBeforeASegmentIntoThePrediction) {
+  const Fixture f;
+  ControllerOptions eased;
+  eased.foot_ik = false;
+  ControllerOptions popping = eased;
+  popping.inertialization = 0.0;
+  std::string error;
+  InBetweeningController before(f.model, eased);
+  ASSERT_TRUE(before.start(f.sequence, 39, &error)) << error;
+  InBetweeningController a(f.model, eased), b(f.model, popping);
+  const KeyPose key = key_pose_at_frame(f.sequence, f.model.bone_joints, 100);
+  for (InBetweeningController* c : {&a, &b}) {
+    ASSERT_TRUE(c->start(f.sequence, 40, &error)) << error;
+    ASSERT_TRUE(c->set_target(key, 20, {}, &error)) << error;
+  }
+  GlobalPose earlier = before.pose();
+  GlobalPose last = a.pose();
+  a.step();
+  b.step();
+  // The first frame carries the context's motion on; without easing the prediction pops.
+  const size_t root = static_cast<size_t>(f.model.bone_joints[0]);
+  EXPECT_LT((a.pose().positions[root] - extrapolated_position(earlier, last, root)).norm(), 1e-9);
+  EXPECT_GT((b.pose().positions[root] - extrapolated_position(earlier, last, root)).norm(), 1e-3);
+  for (int joint : f.model.bone_joints) {
+    const size_t j = static_cast<size_t>(joint);
+    EXPECT_LT(quat_angle_between(a.pose().rotations[j], extrapolated_rotation(earlier, last, j)),
+              1e-6)
+        << joint;
+  }
+  // So does the first frame after a key, from the motion that arrived there.
+  while (a.frames_to_target() > 0) {
+    earlier = a.pose();
+    a.step();
+  }
+  last = a.pose();
+  ASSERT_TRUE(a.set_target(key_pose_at_frame(f.sequence, f.model.bone_joints, 130), 20, {}, &error))
+      << error;
+  a.step();
+  EXPECT_LT((a.pose().positions[root] - extrapolated_position(earlier, last, root)).norm(), 1e-9);
 }
 
 TEST(InBetweeningController, StepAllocatesNothing) {

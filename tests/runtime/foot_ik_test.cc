@@ -180,6 +180,36 @@ TEST(FootLocker, LetsGoOfTargetsTooFarAway) {
   EXPECT_LT((locker.sensor_position(pose, 0) - foot).norm(), 1e-12);
 }
 
+TEST(FootLocker, DragsALockThePredictionWalksAwayFromAtTheLimitWithoutAJump) {
+  LockFixture f;
+  FootLocker locker(f.skeleton, test::biped_feature_profile(), f.sensors, &f.assembler);
+  locker.toe_plant_height = 0.0;
+  locker.max_hip_drop = 0.0;
+  Pose local = rest_pose(f.skeleton);
+  GlobalPose pose = forward_kinematics(f.skeleton, local);
+  locker.reset(pose);
+  const std::vector<float> contacts = {0.0f, 0.0f, 1.0f, 0.0f};  // left foot down throughout
+  const double leg = f.skeleton.joint(f.skeleton.find("LeftLeg")).offset.norm() +
+                     f.skeleton.joint(f.skeleton.find("LeftFoot")).offset.norm();
+  const double limit = locker.max_stretch * leg;
+  Vec3 shown = locker.sensor_position(pose, 0);
+  double fastest = 0.0, furthest = 0.0;
+  for (int step = 1; step <= 60; ++step) {
+    // The predicted body (and its left foot) slides on 2 cm a frame: 1.2 m in all.
+    local.translations[0] = Vec3(0.0, 0.9, 0.02 * step);
+    pose = forward_kinematics(f.skeleton, local);
+    const Vec3 predicted = locker.sensor_position(pose, 0);
+    locker.apply(contacts, &pose);
+    const Vec3 now = locker.lock_target(0);
+    fastest = std::max(fastest, (now - shown).norm());
+    furthest = std::max(furthest, (now - predicted).norm());
+    shown = now;
+  }
+  EXPECT_LT(fastest, 0.02 + 1e-9);  // never faster than the prediction moved
+  EXPECT_NEAR(furthest, limit, 1e-9);
+  EXPECT_GT(shown.z(), 0.5);  // dragged along
+}
+
 // The fixture's standing pose with bent knees (the body at `forward` along +Z, `height` up).
 GlobalPose bent_knees_pose(const LockFixture& f, double forward, double height = 0.80,
                            double left_foot_yaw = 0.0) {

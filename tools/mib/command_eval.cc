@@ -51,7 +51,8 @@ struct EvalCommandOptions {
   std::vector<double> trajectory_control;
   bool ground_truth_path = false;
   bool compare_bidirectional = false;
-  std::vector<std::string> foot_ik;  // foot IK modes (model_in_betweener.h); empty: the default
+  std::vector<std::string> foot_ik;     // foot IK modes (model_in_betweener.h); empty: the default
+  std::vector<double> inertialization;  // seconds (ControllerOptions); empty: the default
 };
 
 // The in-betweener for a trained model file (the runtime controller).
@@ -78,16 +79,21 @@ std::vector<ControllerOptions> model_variants(const EvalCommandOptions& options)
     modes.push_back(mode);
   }
   if (modes.empty()) modes.push_back(eval::foot_ik_mode(ControllerOptions{}));
+  std::vector<double> easings = options.inertialization;
+  if (easings.empty()) easings.push_back(ControllerOptions{}.inertialization);
   std::vector<ControllerOptions> variants;
   for (const bool bidirectional : {true, false}) {
     if (!bidirectional && !options.compare_bidirectional) continue;
     for (const double tau : taus) {
       for (const eval::FootIkMode mode : modes) {
-        ControllerOptions controller;
-        controller.trajectory_control = tau;
-        controller.bidirectional = bidirectional;
-        eval::set_foot_ik_mode(mode, &controller);
-        variants.push_back(controller);
+        for (const double easing : easings) {
+          ControllerOptions controller;
+          controller.trajectory_control = tau;
+          controller.bidirectional = bidirectional;
+          eval::set_foot_ik_mode(mode, &controller);
+          controller.inertialization = easing;
+          variants.push_back(controller);
+        }
       }
     }
   }
@@ -126,6 +132,9 @@ std::string command_line(const EvalCommandOptions& options) {
   if (options.compare_bidirectional) text += " --compare-bidirectional";
   for (size_t i = 0; i < options.foot_ik.size(); ++i) {
     text += (i == 0 ? " --foot-ik " : ",") + options.foot_ik[i];
+  }
+  for (size_t i = 0; i < options.inertialization.size(); ++i) {
+    text += fmt::format("{}{:g}", i == 0 ? " --inertialization " : ",", options.inertialization[i]);
   }
   if (!options.json.empty()) text += " --json " + options.json;
   if (!options.report.empty()) text += " --report " + options.report;
@@ -208,10 +217,16 @@ void run_eval(EvalCommandOptions options) {
     owned.push_back(eval::make_baseline(name));
   }
   if (options.models.empty() && (options.ground_truth_path || options.compare_bidirectional ||
-                                 !options.trajectory_control.empty() || !options.foot_ik.empty())) {
+                                 !options.trajectory_control.empty() || !options.foot_ik.empty() ||
+                                 !options.inertialization.empty())) {
     throw Error(
-        "--trajectory-control, --ground-truth-path, --compare-bidirectional and --foot-ik need "
-        "--model");
+        "--trajectory-control, --ground-truth-path, --compare-bidirectional, --foot-ik and "
+        "--inertialization need --model");
+  }
+  for (const double seconds : options.inertialization) {
+    if (!(seconds >= 0.0 && seconds <= 10.0)) {
+      throw Error(fmt::format("--inertialization {}: expected seconds in [0, 10]", seconds));
+    }
   }
   for (const double tau : options.trajectory_control) {
     if (!(tau >= 0.0 && tau <= 1.0)) {
@@ -259,6 +274,14 @@ void run_eval(EvalCommandOptions options) {
   if (!options.quiet) progress.finish();
 
   print_summary(results);
+  for (const auto& method : owned) {
+    const auto* model = dynamic_cast<const eval::ModelInBetweener*>(method.get());
+    if (model == nullptr || model->diverged_frames() == 0) continue;
+    std::fprintf(stderr,
+                 "mib: warning: model %s diverged on %lld of %lld frames; the runtime replaced "
+                 "those outputs with the last sane ones (the scores above include them)\n",
+                 model->name().c_str(), model->diverged_frames(), model->frames_stepped());
+  }
   if (!options.json.empty()) {
     eval::write_results_json(results, options.json);
     std::fprintf(stderr, "mib: wrote %s\n", options.json.c_str());
@@ -333,6 +356,12 @@ void register_eval_command(CLI::App& app) {
                    "default), toes (also toe tips near the floor planted)")
       ->delimiter(',')
       ->type_name("MODE,...");
+  command
+      ->add_option("--inertialization", options->inertialization,
+                   "Models: seconds over which the output eases from the context into the "
+                   "network's motion (0: not at all), one run of each model per value")
+      ->delimiter(',')
+      ->type_name("S,S,...");
   command->add_option("--threads", options->threads, "Threads reading files and running models")
       ->capture_default_str();
   command->add_flag("-q,--quiet", options->quiet, "No progress on stderr");

@@ -133,6 +133,12 @@ void run_generate(const GenerateOptions& o) {
   std::printf("wrote %s: %d frames at %g fps (%d context, %d generated), %zu keys, %.2f ms/frame\n",
               o.output.c_str(), generated.clip.num_frames(), fps, generated.context_frames, steps,
               generated.key_frames.size(), steps > 0 ? 1000.0 * generated.seconds / steps : 0.0);
+  if (generated.diverged_frames > 0) {
+    std::fprintf(stderr,
+                 "mib: warning: the model diverged on %d of %d frames; the runtime replaced those "
+                 "outputs with the last sane ones, so the motion there is not the model's\n",
+                 generated.diverged_frames, steps);
+  }
   if (!o.quiet) {
     for (size_t k = 0; k < generated.reach.size(); ++k) {
       const ReachError& r = generated.reach[k];

@@ -41,6 +41,7 @@ struct KeysGeneration {
   std::vector<GlobalPose> world_frames;
   std::vector<std::vector<float>> contacts;
   int generated_steps = 0;  // frames the model predicted
+  int diverged_frames = 0;  // of those, where the model diverged (controller.h)
   double seconds = 0.0;     // wall time of the in-betweening itself
 };
 

@@ -11,6 +11,7 @@
 #ifndef MIB_EVAL_MODEL_IN_BETWEENER_H_
 #define MIB_EVAL_MODEL_IN_BETWEENER_H_
 
+#include <atomic>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -45,6 +46,10 @@ class ModelInBetweener : public InBetweener {
   void in_between(const InBetweenBatch& batch, std::vector<InBetweenAnswer>* out) override;
 
   const RuntimeModel& model() const { return model_; }
+  // Over every call so far: the frames stepped, and those on which the model diverged and the
+  // runtime replaced its output (InBetweeningController::diverged_frames()).
+  long long frames_stepped() const { return frames_stepped_; }
+  long long diverged_frames() const { return diverged_frames_; }
 
  private:
   RuntimeModel model_;
@@ -52,6 +57,8 @@ class ModelInBetweener : public InBetweener {
   int threads_;
   bool ground_truth_path_;
   std::string name_, display_name_;
+  std::atomic<long long> frames_stepped_{0};
+  std::atomic<long long> diverged_frames_{0};
 };
 
 }  // namespace mib::eval

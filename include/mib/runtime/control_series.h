@@ -56,6 +56,9 @@ class ControlSeries {
   void fill(const RootTransform& root, std::span<const float> style,
             std::span<const float> contacts);
 
+  // Gives the samples before `first` the phases of a periodic motion that was at `first`'s phases:
+  // the same amplitudes and frequencies, each phase turned back by frequency x time.
+  void extrapolate_past_phases(int first);
   // Moves roots, velocities and styles one sample into the past; the last sample is kept.
   void shift_trajectory();
   // Moves past phases (samples 0..pivot) and contacts one sample into the past.

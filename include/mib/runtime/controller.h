@@ -15,6 +15,17 @@
 // keyframe over the last `blend_in` of a segment; the autoregressive state does not (as in the
 // reference, the correction is for display only).
 //
+// A segment's first prediction differs from the motion before it (the context, or the motion
+// that arrived at the last key) by a one-step error the network makes; shown as is, it pops.
+// The difference, with that motion carried on at its velocity, is faded out over
+// `inertialization` seconds (inertialization, as game engines blend between animations), so
+// the first frame continues the motion exactly and the network's own motion takes over.
+//
+// A model driven far off its training data can diverge (each output further out than the last,
+// until they overflow). An output no character could take is replaced by the last sane one and
+// counted (diverged_frames()), so a bad model gives a visibly stuck or sliding character and a
+// warning, never non-finite poses.
+//
 // Partial keyframes (the paper's end-effector constraints, KeyPose::partial): only some of a key
 // must be met (its root bone, hands or feet at given positions); the model fills in the rest.
 // The network still needs a whole target pose: a partial key's `pose` is the reference the
@@ -92,6 +103,10 @@ using RootPath = std::function<PathPoint(double time)>;
 // and a little more.
 inline constexpr double kToePlantHeight = 0.02;
 
+// Metres per second: faster than any root or bone of a character moves (a sprinter's body about
+// 12, a fast punch's hand about 15); an output moving one faster is a diverging model's.
+inline constexpr double kMaxSaneSpeed = 40.0;
+
 struct ControllerOptions {
   MoeOptions network;
   bool bidirectional = true;       // blend toward the goal-centric predictions
@@ -108,7 +123,11 @@ struct ControllerOptions {
   // until the locks let go, and the feet jump (RESULTS.md 0f).
   bool foot_ik_feedback = true;
   bool restore_bone_lengths = true;
-  double blend_in = 0.1;             // output blends into the key over this part of a segment
+  double blend_in = 0.1;  // output blends into the key over this part of a segment
+  // Seconds over which the output eases from the motion before a segment (the context, or the
+  // key just reached) into the network's: the difference between the two, carried on at the
+  // motion's velocity, decays (to 10 % at this time) instead of popping (0: no easing).
+  double inertialization = 0.25;
   double effector_blend_in = 0.25;   // a partial key's correction blends in over this last part
   double foot_release = 0.1;         // feet unlock over this last part of a segment
   double trajectory_control = 0.75;  // tau: how strongly a path replaces the predicted keys
@@ -213,6 +232,10 @@ class InBetweeningController {
   // before it was set to the keyframe (or corrected onto a partial one); the start pose before the
   // first.
   const GlobalPose& arrival_pose() const { return arrival_pose_; }
+  // Steps since start() whose network output no character could take (not finite, or
+  // moving the root or a bone faster than kMaxSaneSpeed, or a bone out of the body's reach): the
+  // model diverged, and the last sane output was used instead. 0 for a healthy model.
+  int diverged_frames() const { return diverged_frames_; }
   // The gate weights of the last step.
   const Eigen::VectorXf& gate() const { return network_.gate(); }
 
@@ -236,8 +259,12 @@ class InBetweeningController {
   // reference's midpoint).
   void update_phases(bool shift_contacts, float pull);
   void apply_path_and_style();
+  // Whether y_ is an output a character could take (diverged_frames()); decodes into ego_bones_.
+  bool output_is_sane();
   // The output pose: `base` (the state, or the state with foot IK), blended into the key.
   void compose_output(const GlobalPose& base);
+  // Eases `pose` from the motion shown before this segment into the prediction (inertialization).
+  void inertialize(GlobalPose* pose);
 
   const RuntimeModel* model_;
   ControllerOptions options_;
@@ -277,6 +304,9 @@ class InBetweeningController {
        path_v1_ = Vec3::Zero();
   ReachError reach_error_;
   GlobalPose arrival_pose_;
+  Eigen::VectorXf last_sane_output_;  // the network's, model mean before the first
+  double body_reach_ = 0.0;           // metres: the furthest joint from the root bone, along bones
+  int diverged_frames_ = 0;
 
   // Scratch buffers (sized once).
   CharacterState current_;
@@ -289,6 +319,11 @@ class InBetweeningController {
   std::vector<char> release_;     // per contact: unlocks toward the key (its foot is constrained)
   std::vector<float> foot_hold_;  // per contact: how firmly its foot is held this frame
   GlobalPose foot_pose_;          // the state after foot IK, without foot_ik_feedback
+  // The last two output poses, and the offsets from them the first prediction of a segment had
+  // (rotation vectors per bone, the root bone's position) that inertialize() fades out.
+  GlobalPose previous_output_, earlier_output_;
+  std::vector<Vec3> inertia_rotations_;
+  Vec3 inertia_position_ = Vec3::Zero();
   std::vector<PhaseUpdate> phase_updates_;
 };
 

@@ -10,13 +10,16 @@
 //   target <- lerp(target, foot position, 1 - c)
 // for contact value c in [0, 1], so a foot in contact stays where it touched down and a foot in
 // the air follows the prediction. The two bones above the foot joint (thigh and shin) are turned
-// so the sensor reaches the target; the foot keeps its world rotation. A target further than
-// `max_stretch` of the leg length from the predicted foot is released, so a mistaken contact
-// cannot drag the leg. When the body has moved on so far that a locked foot is out of reach of
-// its leg (the network walks on while it still predicts contact, typically at toe-off), a leg
-// cannot hold it alone and the foot would be dragged along: the whole body is lowered instead, by
-// the least that lets every locked leg reach (at most `max_hip_drop` of the leg length), and
-// rises back over a few frames once the legs reach again.
+// so the sensor reaches the target; the foot keeps its world rotation. A target the predicted
+// foot has moved further than `max_stretch` of the leg length from is dragged along at that
+// distance, so a mistaken contact cannot twist the leg and the foot never jumps, as it would if
+// the lock were let go (the network's own feet drift from the locks when it does not see the IK,
+// ControllerOptions::foot_ik_feedback); only a target twice as far, which no drift reaches in one
+// frame (the whole body jumped), is let go at once. When the body has moved on so far that a locked
+// foot is out of reach of its leg (the network walks on while it still predicts contact, typically
+// at toe-off), a leg cannot hold it alone and the foot would be dragged along: the whole body is
+// lowered instead, by the least that lets every locked leg reach (at most `max_hip_drop` of the leg
+// length), and rises back over a few frames once the legs reach again.
 //
 // A biped's foot in contact also keeps its world rotation, and that of the bones below it (the
 // toes):
@@ -76,6 +79,8 @@ class FootLocker {
 
   // Where the sensor of `foot` is on `pose`.
   Vec3 sensor_position(const GlobalPose& pose, int foot) const;
+  // Where `foot`'s sensor is held (its lock target, of the last apply()).
+  Vec3 lock_target(int foot) const { return feet_[static_cast<size_t>(foot)].target; }
   // Where the toe tip of `foot` is on `pose`.
   Vec3 toe_tip_position(const GlobalPose& pose, int foot) const;
   // The height of the lowest toe tip of `pose` (infinity without feet).
