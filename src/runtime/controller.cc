@@ -215,9 +215,10 @@ bool InBetweeningController::start(const MotionSequence& context, int frame, std
   // Teacher-forced warm-up: the network steps through the context frames before `frame`, aiming
   // at `frame` itself (a real future pose, as in training), and only its phase updates are kept.
   // This bootstraps the phase manifold from the motion instead of starting at zero amplitude.
-  // The phases of the second before the warm-up's first frame (the network reads them from 1 s
-  // back; a benchmark's context is 10 frames) are taken to be those of the same periodic motion:
-  // zero amplitude there is a state training never showed the gating network.
+  // The network reads phases from 1 s back, more than a benchmark's 10 context frames give: the
+  // whole past second is then taken to be the periodic motion the warm-up ended on (zero
+  // amplitude there is a state training never showed the gating network; the warm-up's own first
+  // steps, from nothing, are its worst estimates).
   if (model_->dims.phase_channels > 0 && options_.phase_warmup_frames > 0) {
     const KeyPose aim = key_pose_at_frame(context, model_->bone_joints, frame);
     set_target_state(aim);
@@ -227,9 +228,9 @@ bool InBetweeningController::start(const MotionSequence& context, int frame, std
         load_context(context, g);
         run_network(static_cast<double>(frame - g) / fps());
         update_phases(false, options_.phase_warmup_pull);
-        if (pass == 0) series_.extrapolate_past_phases(series_.pivot() - (g - first));
       }
     }
+    if (frame > first) series_.extrapolate_past_phases(series_.pivot());
   }
   if (frame > 0) {
     load_context(context, frame - 1);

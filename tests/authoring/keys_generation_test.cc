@@ -221,8 +221,8 @@ TEST(KeysGeneration, KeysWithoutAPoseReachTheirEffectors) {
 // walk): the horizontal speed of each foot (its contact sensor) on the frames where its smoothed
 // predicted contact is at least 0.9, leaving out each segment's last 10% (where the feet are let
 // go on purpose, so that the key's feet can be met) and the key frames. Measured (this model, this
-// commit): with foot IK median 0.2 cm/s, 90th percentile 9.1 cm/s, mean 5.1 cm/s; without it
-// median 54 cm/s, mean 70 cm/s. The bound stated for foot IK: half the contact frames below
+// commit): with foot IK median 0.1 cm/s, 90th percentile 7.5 cm/s, mean 4.0 cm/s; without it
+// median 52 cm/s, mean 69 cm/s. The bound stated for foot IK: half the contact frames below
 // 1 cm/s, 90% below 10 cm/s, mean below 6 cm/s. The fastest contact frames (up to about 1 m/s)
 // are toe-offs where the network walks on while still predicting contact and the locked foot
 // is out of reach of its leg even with the body lowered (foot_ik.h).
