@@ -120,7 +120,7 @@ struct ControllerOptions {
   double toe_plant_height = 0.0;
   // Whether the network reads the pose after foot IK next frame, or (false) its own prediction,
   // foot IK then only shaping the output. Not fed back, the network's feet wander off their locks
-  // until the locks let go, and the feet jump (RESULTS.md 0f).
+  // until the locks are dragged along at their limit, and planted feet slide (RESULTS.md 0g).
   bool foot_ik_feedback = true;
   bool restore_bone_lengths = true;
   double blend_in = 0.1;  // output blends into the key over this part of a segment
