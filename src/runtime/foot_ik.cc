@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "mib/core/character_state.h"
+
 namespace mib {
 namespace {
 
@@ -90,16 +92,7 @@ FootLocker::FootLocker(const Skeleton& skeleton, const SkeletonProfile& profile,
     foot.knee = knee;
     foot.hip = hip;
     foot.leg_length = skeleton.joint(knee).offset.norm() + skeleton.joint(joint).offset.norm();
-    // Parents come before children: one pass in index order finds every joint below the foot.
-    std::vector<char> below(static_cast<size_t>(skeleton.num_joints()), 0);
-    below[static_cast<size_t>(joint)] = 1;
-    foot.chain.push_back(joint);
-    for (int j = joint + 1; j < skeleton.num_joints(); ++j) {
-      const int parent = skeleton.joint(j).parent;
-      if (parent < 0 || !below[static_cast<size_t>(parent)]) continue;
-      below[static_cast<size_t>(j)] = 1;
-      foot.chain.push_back(j);
-    }
+    foot.chain = feature_bones(skeleton, joint);  // the foot and every joint below it
     foot.held_rotations.assign(foot.chain.size(), Quat::Identity());
     foot.toe_tip = skeleton.chain_end(joint);
     const auto& end_site = skeleton.joint(foot.toe_tip).end_site;
