@@ -7,6 +7,7 @@
 // Several methods in one run share the reading, the windows and the training statistics, and the
 // report compares them. A summary table goes to stdout, progress to stderr.
 #include <fmt/core.h>
+#include <fmt/ranges.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -65,8 +66,9 @@ std::unique_ptr<eval::InBetweener> load_model(const std::string& path, Controlle
                                                   options.ground_truth_path);
 }
 
-// Every variant of the models the options ask for: one per tau (or the default) and foot IK
-// mode (or the default), each also ego-centric only with --compare-bidirectional.
+// Every variant of the models the options ask for: one per tau, foot IK mode and
+// inertialization (each, without the option, the default), each also ego-centric only with
+// --compare-bidirectional.
 std::vector<ControllerOptions> model_variants(const EvalCommandOptions& options) {
   std::vector<double> taus = options.trajectory_control;
   if (taus.empty()) taus.push_back(ControllerOptions{}.trajectory_control);
@@ -116,26 +118,17 @@ std::string command_line(const EvalCommandOptions& options) {
   for (const std::string& baseline : options.baselines) text += " --baseline " + baseline;
   if (!options.profile.empty()) text += " --profile " + options.profile;
   if (options.splits) text += " --splits";
-  if (!options.lengths.empty()) {
-    text += " --lengths ";
-    for (size_t i = 0; i < options.lengths.size(); ++i) {
-      text += fmt::format("{}{}", i == 0 ? "" : ",", options.lengths[i]);
-    }
-  }
-  if (!options.trajectory_control.empty()) {
-    text += " --trajectory-control ";
-    for (size_t i = 0; i < options.trajectory_control.size(); ++i) {
-      text += fmt::format("{}{:g}", i == 0 ? "" : ",", options.trajectory_control[i]);
-    }
-  }
+  // " --flag a,b,c" for a non-empty list, each value written as `spec` says.
+  auto list = [](const char* flag, const auto& values, const char* spec) {
+    if (values.empty()) return std::string();
+    return fmt::format(" {} ", flag) + fmt::format(fmt::runtime(spec), fmt::join(values, ","));
+  };
+  text += list("--lengths", options.lengths, "{}");
+  text += list("--trajectory-control", options.trajectory_control, "{:g}");
   if (options.ground_truth_path) text += " --ground-truth-path";
   if (options.compare_bidirectional) text += " --compare-bidirectional";
-  for (size_t i = 0; i < options.foot_ik.size(); ++i) {
-    text += (i == 0 ? " --foot-ik " : ",") + options.foot_ik[i];
-  }
-  for (size_t i = 0; i < options.inertialization.size(); ++i) {
-    text += fmt::format("{}{:g}", i == 0 ? " --inertialization " : ",", options.inertialization[i]);
-  }
+  text += list("--foot-ik", options.foot_ik, "{}");
+  text += list("--inertialization", options.inertialization, "{:g}");
   if (!options.json.empty()) text += " --json " + options.json;
   if (!options.report.empty()) text += " --report " + options.report;
   return text;
