@@ -17,6 +17,11 @@ std::vector<long long> epoch_order(long long total, long long count, std::uint64
 // A seed for (seed, a, b) that differs for every pair (splitmix64 of the mixed values).
 std::uint64_t mix_seed(std::uint64_t seed, std::uint64_t a, std::uint64_t b = 0);
 
+// A hash's top 53 bits as a double uniform in [0, 1).
+inline double unit_interval(std::uint64_t hash) {
+  return static_cast<double>(hash >> 11) * 0x1.0p-53;
+}
+
 }  // namespace mib::train
 
 #endif  // MIB_SRC_TRAIN_EPOCH_ORDER_H_

@@ -29,6 +29,13 @@ std::string validate_config(const MoeConfig& c) {
   if (c.epochs < 1) return "epochs must be at least 1";
   if (c.batch_size < 1) return "batch_size must be at least 1";
   if (!(c.phase_dropout >= 0.0 && c.phase_dropout <= 1.0)) return "phase_dropout must be in [0, 1]";
+  if (!(c.phase_jitter >= 0.0 && c.phase_jitter <= 1.0)) return "phase_jitter must be in [0, 1]";
+  if (!(c.phase_jitter_turn >= 0.0 && c.phase_jitter_turn <= 0.5)) {
+    return "phase_jitter_turn must be in [0, 0.5] cycles";
+  }
+  if (!(c.phase_jitter_scale >= 0.0 && c.phase_jitter_scale <= 1.0)) {
+    return "phase_jitter_scale must be in [0, 1]";
+  }
   if (!(c.learning_rate > 0.0) || !std::isfinite(c.learning_rate)) {
     return "learning_rate must be positive";
   }
@@ -61,6 +68,9 @@ std::string format_config_json(const MoeConfig& c, int indent) {
   json["dropout"] = c.dropout;
   json["phases"] = c.phases;
   json["phase_dropout"] = c.phase_dropout;
+  json["phase_jitter"] = c.phase_jitter;
+  json["phase_jitter_turn"] = c.phase_jitter_turn;
+  json["phase_jitter_scale"] = c.phase_jitter_scale;
   json["posture_residual"] = c.posture_residual;
   json["epochs"] = c.epochs;
   json["batch_size"] = c.batch_size;
@@ -114,6 +124,9 @@ MoeConfig parse_config_json(const std::string& text, const std::string& source,
   get("dropout", &c.dropout);
   get("phases", &c.phases);
   get("phase_dropout", &c.phase_dropout);
+  get("phase_jitter", &c.phase_jitter);
+  get("phase_jitter_turn", &c.phase_jitter_turn);
+  get("phase_jitter_scale", &c.phase_jitter_scale);
   get("posture_residual", &c.posture_residual);
   get("epochs", &c.epochs);
   get("batch_size", &c.batch_size);

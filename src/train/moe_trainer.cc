@@ -28,6 +28,7 @@
 #include "mib/train/schedule.h"
 #include "moe_module.h"
 #include "phase_dropout.h"
+#include "phase_jitter.h"
 
 #ifndef MIB_GIT_COMMIT
 #define MIB_GIT_COMMIT ""
@@ -128,7 +129,8 @@ struct MoeTrainer::State {
   // The character when the dataset header does not record it (set_character).
   std::string profile_json, skeleton_bvh;
   bool gated = false;
-  int phase_begin = 0, phase_end = 0;  // the phase block of X
+  int phase_begin = 0, phase_end = 0;      // the phase block of X
+  int phase_keys = 0, phase_channels = 0;  // its items, and (sin, cos) pairs per item
   // Y's statistics as the network is trained on: the dataset's, except that with a residual
   // posture the posture block's are those of the change (residual_statistics).
   std::vector<float> output_mean, output_std;
@@ -241,6 +243,8 @@ std::unique_ptr<MoeTrainer::State> make_state(const MoeConfig& config, const Dat
   const FeatureBlock& phases = layout.block(InputBlock::kPhases);
   state->phase_begin = phases.offset;
   state->phase_end = phases.end();
+  state->phase_keys = phases.items;
+  state->phase_channels = phases.item_size / 2;
   for (int i = 0; i < layout.input_size(); ++i) {
     const bool phase = i >= phases.offset && i < phases.end();
     if (!phase) shape.main_inputs.push_back(i);
@@ -351,6 +355,10 @@ std::optional<MoeEpochReport> MoeTrainer::train_epoch(
     fill_batch(data, ids.data(), n, config.posture_residual, x.data_ptr<float>(),
                y.data_ptr<float>());
     if (s.gated) {
+      const PhaseJitter jitter{config.phase_jitter, config.phase_jitter_turn,
+                               config.phase_jitter_scale};
+      jitter_phase_rows(jitter, config.seed, epoch, b, n, data.input_size(), s.phase_begin,
+                        s.phase_keys, s.phase_channels, x.data_ptr<float>());
       drop_phase_rows(config.phase_dropout, config.seed, epoch, b, n, data.input_size(),
                       s.phase_begin, s.phase_end, x.data_ptr<float>());
     }

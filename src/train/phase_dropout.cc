@@ -15,8 +15,7 @@ int drop_phase_rows(double share, std::uint64_t seed, int epoch, long long batch
     const std::uint64_t h =
         mix_seed(seed, (static_cast<std::uint64_t>(epoch) << 32) + 7,
                  static_cast<std::uint64_t>(batch) * 65536u + static_cast<std::uint64_t>(i));
-    const double u = static_cast<double>(h >> 11) * 0x1.0p-53;  // uniform in [0, 1)
-    if (u >= share) continue;
+    if (unit_interval(h) >= share) continue;
     float* row = x + static_cast<std::size_t>(i) * static_cast<std::size_t>(input_size);
     std::fill(row + begin, row + end, 0.0f);
     ++dropped;

@@ -247,6 +247,10 @@ TEST(MoeConfig, ParsesKnownKeysAndRejectsOthers) {
   EXPECT_THROW(parse_config_json(R"({"phase_dropout": -0.1})", "c.json"), Error);
   EXPECT_THROW(parse_config_json(R"({"phase_dropout": 1.1})", "c.json"), Error);
   EXPECT_EQ(parse_config_json(R"({"phase_dropout": 0.3})", "c.json").phase_dropout, 0.3);
+  EXPECT_THROW(parse_config_json(R"({"phase_jitter": 1.5})", "c.json"), Error);
+  EXPECT_THROW(parse_config_json(R"({"phase_jitter_turn": 0.6})", "c.json"), Error);
+  EXPECT_THROW(parse_config_json(R"({"phase_jitter_scale": -0.1})", "c.json"), Error);
+  EXPECT_EQ(parse_config_json(R"({"phase_jitter": 0.5})", "c.json").phase_jitter, 0.5);
   EXPECT_EQ(MoeConfig{}.phase_dropout, 0.0);  // older checkpoints' configs parse unchanged
   EXPECT_THROW(parse_config_json(R"({"hidden": "big"})", "c.json"), Error);
   EXPECT_THROW(parse_config_json("[1]", "c.json"), Error);

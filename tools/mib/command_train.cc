@@ -60,8 +60,10 @@ struct TrainOptions {
   long long max_samples = 0;
   std::string precision;
   double phase_dropout = 0.0;
+  double phase_jitter = 0.0;
   const CLI::Option* seed_option = nullptr;
   const CLI::Option* phase_dropout_option = nullptr;
+  const CLI::Option* phase_jitter_option = nullptr;
   const CLI::Option* epochs_option = nullptr;
   const CLI::Option* threads_option = nullptr;
   const CLI::Option* max_samples_option = nullptr;
@@ -81,6 +83,7 @@ train::MoeConfig fresh_config(const TrainOptions& options) {
   if (options.max_samples_option->count() > 0) config.max_samples_per_epoch = options.max_samples;
   if (options.precision_option->count() > 0) config.precision = options.precision;
   if (options.phase_dropout_option->count() > 0) config.phase_dropout = options.phase_dropout;
+  if (options.phase_jitter_option->count() > 0) config.phase_jitter = options.phase_jitter;
   if (const std::string problem = train::validate_config(config); !problem.empty()) {
     throw Error(problem);
   }
@@ -108,6 +111,9 @@ void check_resumed_config(const TrainOptions& options, const train::MoeConfig& s
     }
   }
   if (options.seed_option->count() > 0 && options.seed != saved.seed) throw differs("--seed");
+  if (options.phase_jitter_option->count() > 0 && options.phase_jitter != saved.phase_jitter) {
+    throw differs("--phase-jitter");
+  }
   if (options.max_samples_option->count() > 0 &&
       options.max_samples != saved.max_samples_per_epoch) {
     throw differs("--max-samples-per-epoch");
@@ -338,6 +344,13 @@ void register_train_command(CLI::App& app) {
           ->add_option("--phase-dropout", options->phase_dropout,
                        "Share of training samples whose phase input is zeroed (also when resuming: "
                        "fine-tunes a run)")
+          ->check(CLI::Range(0.0, 1.0))
+          ->default_str("0");
+  options->phase_jitter_option =
+      command
+          ->add_option("--phase-jitter", options->phase_jitter,
+                       "Share of training samples whose phases are turned and scaled per channel "
+                       "(the config's phase_jitter_turn and phase_jitter_scale say how far)")
           ->check(CLI::Range(0.0, 1.0))
           ->default_str("0");
   command->add_flag("-q,--quiet", options->quiet, "No progress line on stderr (epoch lines stay)");

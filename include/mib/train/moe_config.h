@@ -32,6 +32,15 @@ struct MoeConfig {
   // its phases from the motion alone. Without it, phases bootstrapped at run time (from the context
   // frames) meet a network that only ever saw the autoencoder's phases. Validation never drops.
   double phase_dropout = 0.0;
+  // Share of training samples whose phase input is jittered (src/train/phase_jitter.h): per
+  // channel, all 13 keys turned by one random amount (up to phase_jitter_turn of a cycle either
+  // way) and scaled by one random factor (within 1 +- phase_jitter_scale). Phases bootstrapped
+  // at run time from a few context frames are off from the autoencoder's in just these ways; the
+  // targets (the next frame's phases) stay the autoencoder's, so the network learns to pull such
+  // phases back to the motion's. Validation never jitters.
+  double phase_jitter = 0.0;
+  double phase_jitter_turn = 0.1;
+  double phase_jitter_scale = 0.4;
   // The network predicts each bone's change from the input posture to the next one rather than
   // the next posture itself (mib/core/posture_residual.h; the model records it). Off: the
   // reference's absolute prediction.
