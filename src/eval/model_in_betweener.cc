@@ -63,12 +63,36 @@ FootIkMode foot_ik_mode(const ControllerOptions& options) {
   return options.toe_plant_height > 0.0 ? FootIkMode::kToes : FootIkMode::kFeet;
 }
 
+std::vector<std::string> model_names(const std::vector<std::string>& paths) {
+  auto stem = [](const std::string& path) { return std::filesystem::path(path).stem().string(); };
+  std::vector<std::string> names;
+  for (const std::string& path : paths) {
+    const bool shared = std::count_if(paths.begin(), paths.end(), [&](const std::string& other) {
+                          return stem(other) == stem(path);
+                        }) > 1;
+    const std::string folder =
+        std::filesystem::path(path).lexically_normal().parent_path().filename().string();
+    names.push_back(shared && !folder.empty() ? folder + "-" + stem(path) : stem(path));
+  }
+  for (size_t i = 0; i < names.size(); ++i) {
+    for (size_t j = 0; j < i; ++j) {
+      if (names[i] == names[j]) {
+        throw Error(
+            fmt::format("--model {} and --model {} would both be reported as \"{}\" (the same file "
+                        "twice, or files of the same name in folders of the same name): rename one",
+                        paths[j], paths[i], names[i]));
+      }
+    }
+  }
+  return names;
+}
+
 ModelInBetweener::ModelInBetweener(const std::string& path, ControllerOptions options, int threads,
-                                   bool ground_truth_path)
+                                   bool ground_truth_path, const std::string& name)
     : options_(options), threads_(std::max(1, threads)), ground_truth_path_(ground_truth_path) {
   std::string error;
   if (!read_model(path, &model_, &error)) throw Error(error);
-  name_ = std::filesystem::path(path).stem().string();
+  name_ = name.empty() ? std::filesystem::path(path).stem().string() : name;
   display_name_ = "model " + name_;
   // Variants of one model get names of their own (JSON keys, report rows).
   std::vector<std::string> notes;

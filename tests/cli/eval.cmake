@@ -60,6 +60,11 @@ mib_add_cli_test(eval_splits_leave_no_test_files EXIT 1
   OUTPUT "mib: error: --splits: none of the test files is in the test split"
   ARGS eval --splits --train ${walker} --test ${walker} --baseline interp)
 
+# One model file twice: its rows could not be told apart.
+mib_add_cli_test(eval_same_model_twice EXIT 1
+  OUTPUT "would both be reported as \"models-bandai-namco\""
+  ARGS eval --train ${walker} --test ${walker} --model "$MIB_SOURCE_DIR/models/bandai-namco.mib"
+       --model "$MIB_SOURCE_DIR/models/bandai-namco.mib")
 # Ablation variants of a model (the shipped default on the example clips): ego-centric only
 # (Table 2) and the true root path as the user's path at a given tau (Table 4), one row each.
 mib_add_cli_test(eval_model_variants EXIT 0

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <vector>
 
 #include "mib/core/kinematics.h"
 #include "mib/eval/eval_clips.h"
@@ -16,6 +17,28 @@ namespace mib::eval {
 namespace {
 
 const std::string kModel = std::string(MIB_SOURCE_DIR) + "/models/bandai-namco.mib";
+
+TEST(ModelNames, AreTheStemsUnlessTwoShareOneThenTheFolderTellsThemApart) {
+  EXPECT_EQ(model_names({"models/lafan1.mib", "out/bandai.mib"}),
+            (std::vector<std::string>{"lafan1", "bandai"}));
+  EXPECT_EQ(model_names({"runs/long/lafan1.mib", "runs/jitter/lafan1.mib", "models/dog.mib"}),
+            (std::vector<std::string>{"long-lafan1", "jitter-lafan1", "dog"}));
+  EXPECT_EQ(model_names({"lafan1.mib", "other/lafan1.mib"}),
+            (std::vector<std::string>{"lafan1", "other-lafan1"}));
+  EXPECT_TRUE(model_names({}).empty());
+}
+
+TEST(ModelNames, TheSameFileTwiceIsAnErrorNamingBoth) {
+  try {
+    model_names({"models/lafan1.mib", "models/./lafan1.mib"});
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(
+        std::string(e.what()).find("--model models/lafan1.mib and --model models/./lafan1.mib"),
+        std::string::npos)
+        << e.what();
+  }
+}
 
 // Mean distance (clip units) of the joints of two poses of `skeleton`.
 double mean_joint_distance(const Skeleton& skeleton, const Pose& a, const Pose& b) {

@@ -57,13 +57,14 @@ struct EvalCommandOptions {
 };
 
 // The in-betweener for a trained model file (the runtime controller).
-std::unique_ptr<eval::InBetweener> load_model(const std::string& path, ControllerOptions controller,
+std::unique_ptr<eval::InBetweener> load_model(const std::string& path, const std::string& name,
+                                              ControllerOptions controller,
                                               const EvalCommandOptions& options) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
     throw Error("--model " + path + ": no such file");
   return std::make_unique<eval::ModelInBetweener>(path, controller, options.threads,
-                                                  options.ground_truth_path);
+                                                  options.ground_truth_path, name);
 }
 
 // Every variant of the models the options ask for: one per tau, foot IK mode and
@@ -226,9 +227,10 @@ void run_eval(EvalCommandOptions options) {
       throw Error(fmt::format("--trajectory-control {}: expected values in [0, 1]", tau));
     }
   }
-  for (const std::string& model : options.models) {
+  const std::vector<std::string> names = eval::model_names(options.models);
+  for (size_t i = 0; i < options.models.size(); ++i) {
     for (const ControllerOptions& controller : model_variants(options)) {
-      owned.push_back(load_model(model, controller, options));
+      owned.push_back(load_model(options.models[i], names[i], controller, options));
     }
   }
   std::vector<eval::InBetweener*> methods;

@@ -15,6 +15,7 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "mib/eval/in_betweener.h"
 #include "mib/runtime/controller.h"
@@ -33,13 +34,20 @@ bool parse_foot_ik_mode(std::string_view name, FootIkMode* mode);
 void set_foot_ik_mode(FootIkMode mode, ControllerOptions* options);
 FootIkMode foot_ik_mode(const ControllerOptions& options);
 
+// The names models are reported under (JSON keys, report rows): each file's stem, or where two
+// files share a stem, "<folder>-<stem>" for each of them ("lafan1-long-lafan1" beside
+// "lafan1-jitter-lafan1"), so their results are never mixed up. Throws mib::Error naming both
+// files when even that is the same (one file given twice).
+std::vector<std::string> model_names(const std::vector<std::string>& paths);
+
 class ModelInBetweener : public InBetweener {
  public:
   // Throws mib::Error when the file cannot be read. With `ground_truth_path` the controller
   // follows the window's true root path as a user's path (with options.trajectory_control as
-  // tau), the setting of the paper's trajectory-control ablation (Table 4).
+  // tau), the setting of the paper's trajectory-control ablation (Table 4). `name` is the
+  // model's in reports (empty: the file's stem); variants add their settings to it.
   ModelInBetweener(const std::string& path, ControllerOptions options = {}, int threads = 2,
-                   bool ground_truth_path = false);
+                   bool ground_truth_path = false, const std::string& name = {});
 
   std::string name() const override { return name_; }
   std::string display_name() const override { return display_name_; }
