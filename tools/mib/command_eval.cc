@@ -311,7 +311,11 @@ void register_eval_command(CLI::App& app) {
   command->add_option("--test", options->test, "BVH files or folders to evaluate on")
       ->required()
       ->type_name("FILES/DIRS");
-  command->add_option("--model", options->models, "A trained model file")->type_name("M");
+  command
+      ->add_option("--model", options->models,
+                   "A trained model file; repeat to compare several (each is reported under its "
+                   "file name, or <folder>-<name> where two share one)")
+      ->type_name("M");
   command
       ->add_option("--baseline", options->baselines,
                    "interp or zerovel; repeat (or separate with commas) to compare several")
