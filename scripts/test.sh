@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The whole test suite, as CI runs it: set-up and Release build, the tests, the parse-speed and
-# network benchmarks, then an address+undefined sanitizer build with the tests again, and the BVH and
-# model-file fuzzers (libFuzzer, sanitized) for a bounded time.
+# network benchmarks, then an address+undefined sanitizer build (clang) with the tests again, and
+# the BVH and model-file fuzzers (libFuzzer, sanitized, from that build) for a bounded time.
 #
 # Usage: scripts/test.sh
 # Environment: MIB_FUZZ_SECONDS (default 40), MIB_DATA (data root).
@@ -21,22 +21,23 @@ echo "== benchmarks (Release)"
 "$root/build/bench/moe_network_benchmark" --benchmark_min_time=0.05
 
 echo "== tests (address + undefined sanitizers)"
-# LibTorch itself is not built with sanitizers (and its headers trip GCC's maybe-uninitialized
-# analysis at -O2 under -fsanitize), so the training layer is tested in the Release stage only;
-# everything else, our training-free code, runs again here.
-cmake -S "$root" -B "$root/build-sanitize" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMIB_SANITIZE=ON \
-  -DMIB_BUILD_BENCHMARKS=OFF -DMIB_BUILD_TRAINING=OFF
+# One clang build serves the sanitized tests and the fuzzers: the libraries are instrumented for
+# libFuzzer's coverage as well (cmake/compiler_settings.cmake), which the tests do not notice.
+# Line tables (-g1) are all the sanitizers' stack traces need; full debug info doubled the
+# compile time. LibTorch itself is not built with sanitizers, so the training layer is tested in
+# the Release stage only; everything else, our training-free code, runs again here.
+cmake -S "$root" -B "$root/build-sanitize" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
+  "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG" \
+  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG" \
+  -DMIB_SANITIZE=ON -DMIB_BUILD_FUZZERS=ON -DMIB_BUILD_BENCHMARKS=OFF -DMIB_BUILD_TRAINING=OFF
 cmake --build "$root/build-sanitize" --parallel "$jobs"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir "$root/build-sanitize" --output-on-failure -j "$jobs"
 
 echo "== fuzzing the BVH reader (libFuzzer, address + undefined)"
-cmake -S "$root" -B "$root/build-fuzz" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_CXX_COMPILER=clang++-14 -DMIB_BUILD_FUZZERS=ON -DMIB_BUILD_TESTS=OFF \
-  -DMIB_BUILD_BENCHMARKS=OFF -DMIB_BUILD_TRAINING=OFF
-cmake --build "$root/build-fuzz" --parallel "$jobs" --target bvh_reader_fuzzer model_reader_fuzzer
-"$root/fuzz/run_fuzzer.sh" "$root/build-fuzz/fuzz/bvh_reader_fuzzer" "${MIB_FUZZ_SECONDS:-40}"
+"$root/fuzz/run_fuzzer.sh" "$root/build-sanitize/fuzz/bvh_reader_fuzzer" "${MIB_FUZZ_SECONDS:-40}"
 echo "== fuzzing the model reader (libFuzzer, address + undefined)"
-"$root/fuzz/run_fuzzer.sh" "$root/build-fuzz/fuzz/model_reader_fuzzer" "${MIB_FUZZ_SECONDS:-20}"
+"$root/fuzz/run_fuzzer.sh" "$root/build-sanitize/fuzz/model_reader_fuzzer" "${MIB_FUZZ_SECONDS:-20}"
 
 echo "== all tests passed"

@@ -71,16 +71,22 @@ if(MIB_BUILD_TRAINING)
   # The Periodic Autoencoder tests train small networks for a few seconds; those on real clips
   # need the data root (they skip without it).
   file(GLOB MIB_TRAIN_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/train/*_test.cc)
+  set(internal_sources)
   foreach(source ${MIB_TRAIN_TESTS})
     get_filename_component(stem ${source} NAME_WE)
-    mib_add_test(train_${stem} SOURCES ${source} LIBS mib_train LABELS train)
     if(stem MATCHES "_internal_test$")
-      # Tests of the private LibTorch code in src/train, with the same precompiled header.
-      target_link_libraries(train_${stem} PRIVATE "${TORCH_LIBRARIES}")
-      target_include_directories(train_${stem} PRIVATE ${PROJECT_SOURCE_DIR}/src/train)
-      target_precompile_headers(train_${stem} PRIVATE ${PROJECT_SOURCE_DIR}/src/train/torch_pch.h)
+      list(APPEND internal_sources ${source})
+    else()
+      mib_add_test(train_${stem} SOURCES ${source} LIBS mib_train LABELS train)
     endif()
   endforeach()
+  # Tests of the private LibTorch code in src/train, with the same precompiled header. They share
+  # one executable so that the header (half a minute of compiling) is built once, not per file.
+  mib_add_test(train_internal_test SOURCES ${internal_sources} LIBS mib_train LABELS train)
+  target_link_libraries(train_internal_test PRIVATE "${TORCH_LIBRARIES}")
+  target_include_directories(train_internal_test PRIVATE ${PROJECT_SOURCE_DIR}/src/train)
+  target_precompile_headers(train_internal_test PRIVATE
+                            ${PROJECT_SOURCE_DIR}/src/train/torch_pch.h)
 endif()
 
 # The HTML player in headless Chromium (tests/browser/run.sh: node, npm and Chromium; it skips with

@@ -39,8 +39,11 @@ std::string header_host(std::string_view header) {
 QueryParams::QueryParams(const std::vector<std::pair<std::string, std::string>>& query,
                          std::initializer_list<const char*> allowed) {
   for (const auto& [name, value] : query) {
+    // Compared through a plain reference: clang 14 (the sanitizer build) cannot capture a
+    // structured binding in a lambda.
+    const std::string& key = name;
     const bool known =
-        std::any_of(allowed.begin(), allowed.end(), [&](const char* a) { return name == a; });
+        std::any_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; });
     if (!known) {
       std::string list;
       for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
