@@ -68,6 +68,10 @@ function bvhFrames(text) {
 
 try {
   const page = await browser.newPage({ viewport: { width: 1400, height: 860 }, acceptDownloads: true });
+  // The server generates every answer (the exports too) with the shipped model; in the sanitizer
+  // build on a loaded 2-core machine one GLB export took over Playwright's default 30 s. The
+  // waits that bound a specific step keep their own, shorter limits.
+  page.setDefaultTimeout(120000);
   page.on('pageerror', (error) => errors.push(`page error: ${error.message}`));
   page.on('console', (message) => {
     // Chromium logs each 400 answer; the bad requests below are deliberate.
