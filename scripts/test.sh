@@ -21,8 +21,8 @@ echo "== benchmarks (Release)"
 "$root/build/bench/moe_network_benchmark" --benchmark_min_time=0.05
 
 echo "== tests (address + undefined sanitizers)"
-# One clang build serves the sanitized tests and the fuzzers: the libraries are instrumented for
-# libFuzzer's coverage as well (cmake/compiler_settings.cmake), which the tests do not notice.
+# One clang build serves the sanitized tests and the fuzzers: the code the fuzzers exercise is
+# instrumented for libFuzzer's coverage as well (cmake/fuzz_coverage_allowlist.txt).
 # Line tables (-g1) are all the sanitizers' stack traces need; full debug info doubled the
 # compile time. LibTorch itself is not built with sanitizers, so the training layer is tested in
 # the Release stage only; everything else, our training-free code, runs again here.
