@@ -89,6 +89,10 @@ InBetweeningController::InBetweeningController(const RuntimeModel& model, Contro
   feet_.lock_rotation = options_.hold_foot_rotation;
   feet_.toe_plant_height = options_.toe_plant_height;
   feet_.max_hip_drop = options_.max_hip_drop;
+  feet_.touchdown_speed[0] = options_.foot_touchdown_speed[0];
+  feet_.touchdown_speed[1] = options_.foot_touchdown_speed[1];
+  feet_.frame_rate = model.profile.frame_rate;
+  feet_.network_sees_result = options_.foot_ik_feedback;
   effectors_ = EffectorSolver(skeleton_, model.profile, &assembler_);
   in_body_.assign(static_cast<size_t>(skeleton_.num_joints()), 0);
   if (root_joint_ >= 0) {
@@ -112,6 +116,7 @@ InBetweeningController::InBetweeningController(const RuntimeModel& model, Contro
   contact_values_.assign(static_cast<size_t>(d.contacts), 0.0f);
   release_.assign(static_cast<size_t>(d.contacts), 1);
   foot_hold_.assign(static_cast<size_t>(d.contacts), 1.0f);
+  held_contacts_.assign(static_cast<size_t>(d.contacts), 0.0f);
   phase_updates_.resize(static_cast<size_t>(kPhaseUpdateKeys * d.phase_channels));
   segment_style_.assign(static_cast<size_t>(d.styles), 0.0f);
   current_.resize(d);
@@ -253,6 +258,8 @@ bool InBetweeningController::start(const MotionSequence& context, int frame, std
     feet_.floor_height = lowest;
   }
   feet_.reset(state_pose_);
+  const std::span<const float> context_contacts = contacts();
+  std::copy(context_contacts.begin(), context_contacts.end(), held_contacts_.begin());
   frame_ = 0;
   segment_start_ = 0;
   target_frame_ = 0;
@@ -614,6 +621,12 @@ void InBetweeningController::finish_step(const Eigen::VectorXf& output) {
       contact_values_[c] = contacts[c] * foot_hold_[c];
     }
     feet_.apply(contact_values_, shown, foot_hold_);
+  }
+  std::copy(contacts.begin(), contacts.end(), held_contacts_.begin());
+  if (foot_ik) {
+    for (int i = 0; i < feet_.num_feet(); ++i) {
+      held_contacts_[static_cast<size_t>(feet_.foot_sensor(i))] = feet_.held_contact(i);
+    }
   }
   // The network sees the final pose next frame (keeping its own velocities).
   for (size_t b = 0; b < bones_.size(); ++b) {

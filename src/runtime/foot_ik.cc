@@ -128,8 +128,18 @@ void FootLocker::reset(const GlobalPose& pose) {
     foot.toe_target = toe_tip_position(pose, i);
     foot.toe_planted = foot.toe_target.y() < floor_height + toe_plant_height;
     foot.carry = Vec3::Zero();
+    foot.fed = foot.target;
+    foot.held = 0.0f;
   }
   hip_drop_ = 0.0;
+}
+
+double FootLocker::at_rest(const Vec3& step) const {
+  if (touchdown_speed[1] <= 0.0) return 1.0;
+  const double speed = std::hypot(step.x(), step.z()) * frame_rate;
+  if (speed <= touchdown_speed[0]) return 1.0;
+  if (speed >= touchdown_speed[1]) return 0.0;
+  return (touchdown_speed[1] - speed) / (touchdown_speed[1] - touchdown_speed[0]);
 }
 
 void FootLocker::hold_rotations(Foot* foot, double contact, GlobalPose* pose) const {
@@ -185,8 +195,11 @@ void FootLocker::apply(std::span<const float> contacts, GlobalPose* pose,
     Foot& foot = feet_[static_cast<size_t>(i)];
     const Vec3 predicted = sensor_position(*pose, i);
     foot.predicted = predicted;
-    const double c =
+    double c =
         std::clamp(static_cast<double>(contacts[static_cast<size_t>(foot.sensor)]), 0.0, 1.0);
+    // A contact rises no further than the foot has come to rest; it may fall at once.
+    c = std::min(c, std::max(static_cast<double>(foot.held), c * at_rest(predicted - foot.fed)));
+    foot.held = static_cast<float>(c);
     // A free foot follows the prediction, shifted as far as a planted toe held it last frame.
     foot.target += (1.0 - c) * (predicted + foot.carry - foot.target);
     // A lock the body has moved too far from is dragged along at the limit: letting it go would
@@ -234,9 +247,9 @@ void FootLocker::apply(std::span<const float> contacts, GlobalPose* pose,
     if (toe_plant_height > 0.0) {
       const size_t s = static_cast<size_t>(foot.sensor);
       const double h = std::clamp(hold.empty() ? 1.0 : static_cast<double>(hold[s]), 0.0, 1.0);
-      const double c = std::clamp(static_cast<double>(contacts[s]), 0.0, 1.0);
-      plant_toe(&foot, h, c, pose);
+      plant_toe(&foot, h, foot.held, pose);
     }
+    foot.fed = network_sees_result ? sensor_position(*pose, i) : foot.predicted;
   }
 }
 

@@ -28,7 +28,7 @@ bool generate_sequence(InBetweeningController* controller, const MotionSequence&
   auto record = [&] {
     out->frames.push_back(controller->pose());
     out->roots.push_back(controller->root().position);
-    const std::span<const float> c = controller->contacts();
+    const std::span<const float> c = controller->held_contacts();
     out->contacts.emplace_back(c.begin(), c.end());
   };
   record();

@@ -218,14 +218,18 @@ TEST(KeysGeneration, KeysWithoutAPoseReachTheirEffectors) {
 }
 
 // Foot sliding of the shipped model along examples/keys.json (walk -> run -> walk -> elderly
-// walk): the horizontal speed of each foot (its contact sensor) on the frames where its smoothed
-// predicted contact is at least 0.9, leaving out each segment's last 10% (where the feet are let
-// go on purpose, so that the key's feet can be met) and the key frames. Measured (this model, this
-// commit): with foot IK median 0.1 cm/s, 90th percentile 7.5 cm/s, mean 4.0 cm/s; without it
-// median 52 cm/s, mean 69 cm/s. The bound stated for foot IK: half the contact frames below
-// 1 cm/s, 90% below 10 cm/s, mean below 6 cm/s. The fastest contact frames (up to about 1 m/s)
-// are toe-offs where the network walks on while still predicting contact and the locked foot
-// is out of reach of its leg even with the body lowered (foot_ik.h).
+// walk): the horizontal speed of each foot (its contact sensor) on the frames where the output
+// holds it in contact (held contact at least 0.9: the smoothed predicted contact, once the
+// network has brought the foot to rest), leaving out each segment's last 10% (where the feet are
+// let go on purpose, so that the key's feet can be met) and the key frames. Measured (the shipped
+// model, trained with phase jitter in session 8): with foot IK median 0.1 cm/s, 90th percentile 6.5
+// cm/s, mean 2.3 cm/s over 78 frames; without it median 57 cm/s, mean 79 cm/s. (Before feet were
+// taken hold of only once at rest, the network's contacts rose while its feet were still landing:
+// 90th percentile 16.1 cm/s, mean 11.5 cm/s over 93 frames, the lock short of the landed foot and
+// soon dragged along at its limit.) The bound stated for foot IK: half the contact frames below 1
+// cm/s, 90% below 10 cm/s, mean below 6 cm/s. The fastest contact frames (up to about 20 cm/s) are
+// where the network moves a held foot on while it still predicts contact, so that the lock is
+// dragged at its limit or out of reach of its leg even with the body lowered (foot_ik.h).
 struct Sliding {
   std::vector<double> speeds;  // m/s, sorted
   double quantile(double q) const {

@@ -226,6 +226,47 @@ GlobalPose bent_knees_pose(const LockFixture& f, double forward, double height =
   return forward_kinematics(f.skeleton, local);
 }
 
+TEST(FootLocker, AContactTakesHoldOnlyOfAFootTheNetworkHasBroughtToRest) {
+  LockFixture f;
+  FootLocker locker(f.skeleton, test::biped_feature_profile(), f.sensors, &f.assembler);
+  locker.toe_plant_height = 0.0;
+  locker.max_hip_drop = 0.0;
+  locker.frame_rate = 30.0;
+  locker.touchdown_speed[0] = 1.0;  // m/s: 3.3 cm a frame
+  locker.touchdown_speed[1] = 2.0;
+  GlobalPose pose = bent_knees_pose(f, 0.0);
+  locker.reset(pose);
+  const double foot_z = locker.sensor_position(pose, 0).z();      // of the body's origin
+  const std::vector<float> left_down = {0.0f, 0.0f, 1.0f, 0.0f};  // the left foot "down"
+  // Each frame the network moves the body on by `step` from where it was fed, the
+  // solved pose of the left foot: landing (fast, then slowing), standing, then pushing off.
+  struct Frame {
+    double step;
+    double held;  // the left foot's
+  };
+  const Frame frames[] = {{0.08, 0.0}, {0.05, 0.5}, {0.08, 0.5}, {0.02, 1.0}, {0.08, 1.0}};
+  for (size_t k = 0; k < std::size(frames); ++k) {
+    const Vec3 fed = locker.sensor_position(pose, 0);
+    pose = bent_knees_pose(f, fed.z() - foot_z + frames[k].step);
+    const Vec3 predicted = locker.sensor_position(pose, 0);
+    locker.apply(left_down, &pose);
+    // A fast foot gets no more hold than it had (0.5 on the third frame); once the network has
+    // brought it to rest it is held, however fast the network then moves it on.
+    EXPECT_NEAR(locker.held_contact(0), frames[k].held, 1e-6) << k;
+    EXPECT_LT((locker.sensor_position(pose, 0) - (fed + (1.0 - frames[k].held) * (predicted - fed)))
+                  .norm(),
+              1e-9)
+        << k;
+    EXPECT_EQ(locker.held_contact(1), 0.0f);  // no contact, no hold
+  }
+  // Without touchdown speeds a contact takes hold of a foot however fast it moves.
+  locker.touchdown_speed[1] = 0.0;
+  locker.reset(pose);
+  pose = bent_knees_pose(f, locker.sensor_position(pose, 0).z() - foot_z + 0.1);
+  locker.apply(left_down, &pose);
+  EXPECT_EQ(locker.held_contact(0), 1.0f);
+}
+
 TEST(FootLocker, APlantedFootKeepsItsRotationWhileThePredictionTurnsIt) {
   LockFixture f;
   FootLocker locker(f.skeleton, test::biped_feature_profile(), f.sensors, &f.assembler);

@@ -36,7 +36,8 @@ struct KeysGeneration {
   std::vector<std::string> key_labels;  // "key 1: run.bvh:30", one per key
   std::vector<ReachError> reach;        // one per key, before the final correction (and after)
   // Every frame of `clip` as world positions and rotations in metres on `skeleton_metres` (for
-  // players), and the predicted contacts per frame (empty for the context frames).
+  // players), and the contacts the output holds per frame (InBetweeningController::held_contacts;
+  // empty for the context frames).
   Skeleton skeleton_metres;
   std::vector<GlobalPose> world_frames;
   std::vector<std::vector<float>> contacts;

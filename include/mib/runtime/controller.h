@@ -122,6 +122,11 @@ struct ControllerOptions {
   // foot IK then only shaping the output. Not fed back, the network's feet wander off their locks
   // until the locks are dragged along at their limit, and planted feet slide (RESULTS.md 0g).
   bool foot_ik_feedback = true;
+  // A predicted contact takes hold of its foot only once the network moves that foot no faster
+  // than these speeds (m/s: in full up to the first, not at all from the second; {0, 0}: at any
+  // speed): the network's contacts often rise while its foot is still landing (foot_ik.h,
+  // RESULTS.md section 0).
+  double foot_touchdown_speed[2] = {2.0, 4.0};
   bool restore_bone_lengths = true;
   double blend_in = 0.1;  // output blends into the key over this part of a segment
   // Seconds over which the output eases from the motion before a segment (the context, or the
@@ -223,6 +228,10 @@ class InBetweeningController {
   const RootTransform& root() const { return root_; }
   // Smoothed predicted contacts of the last step (one per profile sensor).
   std::span<const float> contacts() const { return series_.contacts(series_.pivot()); }
+  // The contacts the output holds (one per profile sensor): those of contacts() as foot IK held
+  // the feet (let go toward a key; not yet taken hold of a foot the network still moves fast);
+  // contacts() without foot IK.
+  std::span<const float> held_contacts() const { return held_contacts_; }
   // Phases at now (P channels).
   PhaseSample phase(int channel) const { return series_.phase(series_.pivot(), channel); }
   // The reach error of the prediction at the last keyframe reached (before the state was set to
@@ -318,7 +327,8 @@ class InBetweeningController {
   std::vector<float> contact_values_;
   std::vector<char> release_;     // per contact: unlocks toward the key (its foot is constrained)
   std::vector<float> foot_hold_;  // per contact: how firmly its foot is held this frame
-  GlobalPose foot_pose_;          // the state after foot IK, without foot_ik_feedback
+  std::vector<float> held_contacts_;
+  GlobalPose foot_pose_;  // the state after foot IK, without foot_ik_feedback
   // The last two output poses, and the offsets from them the first prediction of a segment had
   // (rotation vectors per bone, the root bone's position) that inertialize() fades out.
   GlobalPose previous_output_, earlier_output_;

@@ -21,6 +21,14 @@
 // lowered instead, by the least that lets every locked leg reach (at most `max_hip_drop` of the leg
 // length), and rises back over a few frames once the legs reach again.
 //
+// A contact takes hold of a foot only once the network has brought that foot to rest
+// (`touchdown_speed`: its step from the pose the network was fed, in m/s): the network's contacts
+// often rise a few frames before its foot lands, and a lock set there stands 10-15 cm short of the
+// landed foot, is pulled on by the network from the first frame and dragged along at the limit
+// soon after (the in-contact sliding of the authoring example, tests/authoring). Once held, a foot
+// stays held as long as its contact lasts, whatever the speed. `held_contact` is the contact a
+// foot was held with: what the output reports as its contacts.
+//
 // A biped's foot in contact also keeps its world rotation, and that of the bones below it (the
 // toes):
 //   rotation <- slerp(rotation, predicted rotation, 1 - c)
@@ -77,6 +85,9 @@ class FootLocker {
   // that the feet can be let go toward a keyframe. Allocates nothing.
   void apply(std::span<const float> contacts, GlobalPose* pose, std::span<const float> hold = {});
 
+  // The contact `foot` was held with in the last apply() (touchdown_speed).
+  float held_contact(int foot) const { return feet_[static_cast<size_t>(foot)].held; }
+
   // Where the sensor of `foot` is on `pose`.
   Vec3 sensor_position(const GlobalPose& pose, int foot) const;
   // Where `foot`'s sensor is held (its lock target, of the last apply()).
@@ -86,12 +97,18 @@ class FootLocker {
   // The height of the lowest toe tip of `pose` (infinity without feet).
   double lowest_toe_tip(const GlobalPose& pose) const;
 
-  double max_stretch = 0.35;                     // of the leg length
-  double max_hip_drop = 0.1;                     // of the leg length (0: never lower the body)
-  bool lock_rotation = true;                     // a biped's planted feet keep their rotation
-  double floor_height = 0.0;                     // metres (the controller sets it from the context)
-  double toe_plant_height = 0.02;                // metres above the floor (0: no toe planting)
-  double toe_plant_fade = 0.5;                   // per frame, of a released tip's correction
+  double max_stretch = 0.35;       // of the leg length
+  double max_hip_drop = 0.1;       // of the leg length (0: never lower the body)
+  bool lock_rotation = true;       // a biped's planted feet keep their rotation
+  double floor_height = 0.0;       // metres (the controller sets it from the context)
+  double toe_plant_height = 0.02;  // metres above the floor (0: no toe planting)
+  double toe_plant_fade = 0.5;     // per frame, of a released tip's correction
+  // A contact takes hold of a foot in full while the network moves it (horizontally, from where
+  // it was fed) no faster than `touchdown_speed[0]`, not at all from `touchdown_speed[1]` on
+  // (m/s; {0, 0}: at any speed). Contact labels allow up to the profile's velocity threshold.
+  double touchdown_speed[2] = {0.0, 0.0};
+  double frame_rate = 30.0;         // frames per second, for touchdown_speed
+  bool network_sees_result = true;  // the network is fed the solved pose (else the prediction)
   double hip_drop() const { return hip_drop_; }  // metres, of the last apply()
 
  private:
@@ -111,7 +128,11 @@ class FootLocker {
     Vec3 toe_target = Vec3::Zero();  // where a planted tip is held
     Vec3 carry = Vec3::Zero();       // horizontal shift from the prediction, into the next frame
     Vec3 predicted = Vec3::Zero();   // the sensor as predicted, this frame
+    Vec3 fed = Vec3::Zero();         // the sensor on the pose the network was last fed
+    float held = 0.0f;               // the contact it is held with (touchdown_speed)
   };
+  // How far a contact may take hold of a foot the network moved by `step` in a frame.
+  double at_rest(const Vec3& step) const;
   void hold_rotations(Foot* foot, double contact, GlobalPose* pose) const;
   void plant_toe(Foot* foot, double hold, double contact, GlobalPose* pose) const;
   void solve(const Foot& foot, const Vec3& sensor_target, GlobalPose* pose) const;

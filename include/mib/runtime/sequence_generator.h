@@ -21,9 +21,10 @@ struct SequenceKey {
 struct GeneratedSequence {
   // Frame 0 is the start (the context frame), then one pose per step up to the last key.
   std::vector<GlobalPose> frames;
-  std::vector<Vec3> roots;                   // the character root position per frame
-  std::vector<std::vector<float>> contacts;  // smoothed predicted contacts per frame
-  std::vector<ReachError> reach;             // one per key, before the final correction
+  std::vector<Vec3> roots;  // the character root position per frame
+  // Per frame: the contacts the output holds (InBetweeningController::held_contacts).
+  std::vector<std::vector<float>> contacts;
+  std::vector<ReachError> reach;  // one per key, before the final correction
   int failed_key = -1;  // after a failure: the key (0-based) it is about, or -1 (the context)
 };
 
