@@ -192,6 +192,10 @@ KeysGeneration generate_from_keys(const RuntimeModel& model, const KeysFile& pla
 
   ControllerOptions controller_options;
   controller_options.foot_ik = options.foot_ik;
+  if (options.plant_toes) {
+    controller_options.toe_plant_height = kToePlantHeight;
+    controller_options.toe_plant_feedback = false;
+  }
   controller_options.bidirectional = options.bidirectional;
   if (plan.trajectory_control) controller_options.trajectory_control = *plan.trajectory_control;
   if (options.trajectory_control)

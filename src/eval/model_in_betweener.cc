@@ -35,14 +35,16 @@ const char* foot_ik_mode_name(FootIkMode mode) {
     case FootIkMode::kFeet:
       return "feet";
     case FootIkMode::kToes:
+      return "toes";
+    case FootIkMode::kOutputToes:
       break;
   }
-  return "toes";
+  return "output-toes";
 }
 
 bool parse_foot_ik_mode(std::string_view name, FootIkMode* mode) {
-  for (const FootIkMode m :
-       {FootIkMode::kOff, FootIkMode::kAnkles, FootIkMode::kFeet, FootIkMode::kToes}) {
+  for (const FootIkMode m : {FootIkMode::kOff, FootIkMode::kAnkles, FootIkMode::kFeet,
+                             FootIkMode::kToes, FootIkMode::kOutputToes}) {
     if (name == foot_ik_mode_name(m)) {
       *mode = m;
       return true;
@@ -53,14 +55,17 @@ bool parse_foot_ik_mode(std::string_view name, FootIkMode* mode) {
 
 void set_foot_ik_mode(FootIkMode mode, ControllerOptions* options) {
   options->foot_ik = mode != FootIkMode::kOff;
-  options->hold_foot_rotation = mode == FootIkMode::kFeet || mode == FootIkMode::kToes;
-  options->toe_plant_height = mode == FootIkMode::kToes ? kToePlantHeight : 0.0;
+  const bool toes = mode == FootIkMode::kToes || mode == FootIkMode::kOutputToes;
+  options->hold_foot_rotation = mode == FootIkMode::kFeet || toes;
+  options->toe_plant_height = toes ? kToePlantHeight : 0.0;
+  options->toe_plant_feedback = mode != FootIkMode::kOutputToes;
 }
 
 FootIkMode foot_ik_mode(const ControllerOptions& options) {
   if (!options.foot_ik) return FootIkMode::kOff;
   if (!options.hold_foot_rotation) return FootIkMode::kAnkles;
-  return options.toe_plant_height > 0.0 ? FootIkMode::kToes : FootIkMode::kFeet;
+  if (options.toe_plant_height <= 0.0) return FootIkMode::kFeet;
+  return options.toe_plant_feedback ? FootIkMode::kToes : FootIkMode::kOutputToes;
 }
 
 std::vector<std::string> model_names(const std::vector<std::string>& paths) {

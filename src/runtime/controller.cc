@@ -93,6 +93,15 @@ InBetweeningController::InBetweeningController(const RuntimeModel& model, Contro
   feet_.touchdown_speed[1] = options_.foot_touchdown_speed[1];
   feet_.frame_rate = model.profile.frame_rate;
   feet_.network_sees_result = options_.foot_ik_feedback;
+  output_toes_on_ =
+      options_.toe_plant_height > 0.0 && !options_.toe_plant_feedback && options_.foot_ik_feedback;
+  if (output_toes_on_) {
+    feet_.toe_plant_height = 0.0;
+    output_toes_ = FootLocker(skeleton_, model.profile, sensors_, &assembler_);
+    output_toes_.toe_plant_height = options_.toe_plant_height;
+    output_toes_.max_hip_drop = options_.max_hip_drop;
+    output_toes_.network_sees_result = false;
+  }
   effectors_ = EffectorSolver(skeleton_, model.profile, &assembler_);
   in_body_.assign(static_cast<size_t>(skeleton_.num_joints()), 0);
   if (root_joint_ >= 0) {
@@ -117,6 +126,7 @@ InBetweeningController::InBetweeningController(const RuntimeModel& model, Contro
   release_.assign(static_cast<size_t>(d.contacts), 1);
   foot_hold_.assign(static_cast<size_t>(d.contacts), 1.0f);
   held_contacts_.assign(static_cast<size_t>(d.contacts), 0.0f);
+  no_contacts_.assign(static_cast<size_t>(d.contacts), 0.0f);
   phase_updates_.resize(static_cast<size_t>(kPhaseUpdateKeys * d.phase_channels));
   segment_style_.assign(static_cast<size_t>(d.styles), 0.0f);
   current_.resize(d);
@@ -256,8 +266,10 @@ bool InBetweeningController::start(const MotionSequence& context, int frame, std
       lowest = std::min(lowest, feet_.lowest_toe_tip(context.poses[static_cast<size_t>(g)]));
     }
     feet_.floor_height = lowest;
+    output_toes_.floor_height = lowest;
   }
   feet_.reset(state_pose_);
+  if (output_toes_on_) output_toes_.reset(state_pose_);
   const std::span<const float> context_contacts = contacts();
   std::copy(context_contacts.begin(), context_contacts.end(), held_contacts_.begin());
   frame_ = 0;
@@ -621,6 +633,11 @@ void InBetweeningController::finish_step(const Eigen::VectorXf& output) {
       contact_values_[c] = contacts[c] * foot_hold_[c];
     }
     feet_.apply(contact_values_, shown, foot_hold_);
+    if (output_toes_on_) {
+      foot_pose_ = state_pose_;  // same sizes: copies without allocating
+      shown = &foot_pose_;
+      output_toes_.apply(no_contacts_, shown, foot_hold_);
+    }
   }
   std::copy(contacts.begin(), contacts.end(), held_contacts_.begin());
   if (foot_ik) {
@@ -679,6 +696,7 @@ void InBetweeningController::finish_step(const Eigen::VectorXf& output) {
     }
     reach_error_.residual_m = residual;
     feet_.reset(state_pose_);
+    if (output_toes_on_) output_toes_.reset(state_pose_);
     shown = &state_pose_;  // the key as arrived at
   }
   compose_output(*shown);

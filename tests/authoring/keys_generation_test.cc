@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
 
 #include "mib/authoring/style_names.h"
@@ -243,13 +244,19 @@ struct Sliding {
   }
 };
 
-Sliding foot_sliding(bool foot_ik) {
+// examples/keys.json in-betweened by the shipped model.
+KeysGeneration example_generation(const KeysGenerationOptions& options) {
   const RuntimeModel& model = default_model();
   ClipFrameCache clips(model);
+  return generate_from_keys(model, read_keys_file(kSource + "/examples/keys.json"), options,
+                            &clips);
+}
+
+Sliding foot_sliding(bool foot_ik) {
+  const RuntimeModel& model = default_model();
   KeysGenerationOptions options;
   options.foot_ik = foot_ik;
-  const KeysGeneration out =
-      generate_from_keys(model, read_keys_file(kSource + "/examples/keys.json"), options, &clips);
+  const KeysGeneration out = example_generation(options);
   std::vector<ContactSensor> sensors;
   std::string error;
   EXPECT_TRUE(resolve_contact_sensors(model.profile, out.skeleton_metres, &sensors, &error));
@@ -292,6 +299,54 @@ TEST(KeysGeneration, FootIkKeepsFeetInContactFromSliding) {
   // Without foot IK the feet slide several times as fast.
   EXPECT_GT(without.quantile(0.5), 0.2);
   EXPECT_GT(without.mean(), 5.0 * with_ik.mean());
+}
+
+// Toe tips planted on the output (KeysGenerationOptions::plant_toes) along examples/keys.json:
+// the mean horizontal speed of each toe tip (the end of the foot's chain) on the generated frames
+// where it stays within 2 cm of the floor the context stood on (its lowest toe tip), where
+// toe planting holds it. Measured (the shipped model): 105 cm/s with the feet locked only, 89 with
+// the toes planted. Not lower, because a tip is let go where holding it would take more than the
+// lock's limit (a foot skimming the floor in a run's swing) or where the feet are let go toward a
+// key.
+double resting_toe_speed(bool plant_toes) {
+  KeysGenerationOptions options;
+  options.plant_toes = plant_toes;
+  const KeysGeneration out = example_generation(options);
+  const Skeleton& skeleton = out.skeleton_metres;
+  auto tip = [&](const GlobalPose& pose, int joint) {
+    const size_t j = static_cast<size_t>(joint);
+    const Vec3 offset = skeleton.joint(joint).end_site.value_or(Vec3::Zero());
+    return Vec3(pose.positions[j] + pose.rotations[j] * offset);
+  };
+  std::vector<int> tips;
+  for (const char* toe : {"Toes_L", "Toes_R"})
+    tips.push_back(skeleton.chain_end(skeleton.find(toe)));
+  double floor = std::numeric_limits<double>::infinity();
+  for (int f = 0; f <= out.context_frames; ++f) {
+    for (int t : tips)
+      floor = std::min(floor, tip(out.world_frames[static_cast<size_t>(f)], t).y());
+  }
+  double sum = 0.0;
+  int frames = 0;
+  for (int t : tips) {
+    for (size_t f = static_cast<size_t>(out.context_frames) + 1; f < out.world_frames.size(); ++f) {
+      const Vec3 a = tip(out.world_frames[f - 1], t);
+      const Vec3 b = tip(out.world_frames[f], t);
+      if (std::max(a.y(), b.y()) > floor + 0.02) continue;
+      sum += std::hypot(b.x() - a.x(), b.z() - a.z()) * default_model().profile.frame_rate;
+      ++frames;
+    }
+  }
+  EXPECT_GT(frames, 30);
+  return frames > 0 ? sum / frames : 0.0;
+}
+
+TEST(KeysGeneration, PlantingToesOnTheOutputHoldsRestingToesStill) {
+  const double locked = resting_toe_speed(false);
+  const double planted = resting_toe_speed(true);
+  std::printf("resting toe speed: feet locked %.1f cm/s, toes planted too %.1f cm/s\n",
+              100 * locked, 100 * planted);
+  EXPECT_LT(planted, 0.9 * locked);
 }
 
 std::string plan_error(const std::string& last_key) {

@@ -82,7 +82,7 @@ mib_add_cli_test(eval_foot_ik_variants EXIT 0
        --test "$MIB_SOURCE_DIR/examples/run_normal.bvh"
        --model "$MIB_SOURCE_DIR/models/bandai-namco.mib" --foot-ik off,ankles,toes --threads 1)
 mib_add_cli_test(eval_foot_ik_unknown_mode EXIT 1
-  OUTPUT "--foot-ik heels: expected off, ankles, feet or toes"
+  OUTPUT "--foot-ik heels: expected off, ankles, feet, toes or output-toes"
   ARGS eval --train ${walker} --test ${walker} --model "$MIB_SOURCE_DIR/models/bandai-namco.mib"
        --foot-ik heels)
 # The inertialization ablation: one row per value, named by it (the default has no suffix).

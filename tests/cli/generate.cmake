@@ -21,6 +21,11 @@ mib_add_cli_test(generate_partial_keys EXIT 0
 mib_add_cli_test(generate_mirrored_key EXIT 0 OUTPUT "wrote gen_mirror\\.bvh"
   ARGS generate --model ${model} --from ${examples}/walk_normal.bvh:40
        --to ${examples}/walk_normal.bvh:50:mirror --frames 30 -o gen_mirror.bvh --no-foot-ik)
+mib_add_cli_test(generate_plant_toes EXIT 0 OUTPUT "wrote gen_toes\\.bvh"
+  ARGS generate --model ${model} --keys ${examples}/keys.json -o gen_toes.bvh --plant-toes)
+mib_add_cli_test(generate_plant_toes_without_foot_ik EXIT 1 OUTPUT "--no-foot-ik excludes --plant-toes"
+  ARGS generate --model ${model} --keys ${examples}/keys.json -o gen_toes_bad.bvh --plant-toes
+       --no-foot-ik)
 
 # Bad input: each leaves no output file behind (checked by the *_no_output tests).
 mib_add_cli_test(generate_missing_clip EXIT 1 OUTPUT "--from: nothere\\.bvh: no such file"

@@ -5,12 +5,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
 #include "mib/core/kinematics.h"
 #include "mib/eval/eval_clips.h"
 #include "mib/offline/error.h"
+#include "mib/runtime/model.h"
 #include "test_support.h"
 
 namespace mib::eval {
@@ -86,8 +88,8 @@ TEST(ModelInBetweener, ArrivalIsThePredictionBeforeTheCorrection) {
 }
 
 TEST(ModelInBetweener, FootIkModesSetTheControllerAndNameTheVariant) {
-  for (const FootIkMode mode :
-       {FootIkMode::kOff, FootIkMode::kAnkles, FootIkMode::kFeet, FootIkMode::kToes}) {
+  for (const FootIkMode mode : {FootIkMode::kOff, FootIkMode::kAnkles, FootIkMode::kFeet,
+                                FootIkMode::kToes, FootIkMode::kOutputToes}) {
     FootIkMode parsed = FootIkMode::kOff;
     ASSERT_TRUE(parse_foot_ik_mode(foot_ik_mode_name(mode), &parsed));
     EXPECT_EQ(parsed, mode);
@@ -104,6 +106,68 @@ TEST(ModelInBetweener, FootIkModesSetTheControllerAndNameTheVariant) {
   EXPECT_EQ(foot_ik_mode(ControllerOptions{}), FootIkMode::kFeet);
   FootIkMode mode;
   EXPECT_FALSE(parse_foot_ik_mode("heels", &mode));
+}
+
+// Toe tips planted on the output alone leave the network's motion as it was: every joint but
+// the legs' turns exactly as with the feet locked only, since the network reads the same poses;
+// planted on the pose the network reads, they change the motion above the legs too.
+TEST(ModelInBetweener, OutputToesMoveOnlyTheLegs) {
+  const std::vector<EvalClip> clips =
+      read_eval_clips({std::string(MIB_SOURCE_DIR) + "/examples/walk_normal.bvh"}, 1);
+  ASSERT_EQ(clips.size(), 1u);
+  const Clip& clip = clips[0].clip;
+  constexpr int kContext = 10;
+  constexpr int kLength = 40;
+  ASSERT_GT(clip.num_frames(), kContext + kLength + 1);
+  const std::span<const Pose> frames(clip.frames);
+  auto run = [&](FootIkMode mode) {
+    ControllerOptions options;
+    set_foot_ik_mode(mode, &options);
+    ModelInBetweener model(kModel, options, 1);
+    InBetweenBatch batch;
+    batch.skeleton = &clip.skeleton;
+    batch.frame_time = clip.frame_time;
+    batch.requests.push_back(
+        {frames.first(kContext), &clip.frames[kContext + kLength], kLength, {}});
+    std::vector<InBetweenAnswer> answers;
+    model.in_between(batch, &answers);
+    EXPECT_EQ(answers.size(), 1u);
+    return answers.at(0).poses;
+  };
+  const std::vector<Pose> feet = run(FootIkMode::kFeet);
+  const std::vector<Pose> output_toes = run(FootIkMode::kOutputToes);
+  const std::vector<Pose> toes = run(FootIkMode::kToes);
+  ASSERT_EQ(feet.size(), static_cast<size_t>(kLength));
+  RuntimeModel runtime;
+  std::string error;
+  ASSERT_TRUE(read_model(kModel, &runtime, &error)) << error;
+  const Skeleton& skeleton = clip.skeleton;
+  std::vector<char> leg(static_cast<size_t>(skeleton.num_joints()), 0);
+  for (int j = 0; j < skeleton.num_joints(); ++j) {
+    for (int a = j; a >= 0; a = skeleton.joint(a).parent) {
+      if (skeleton.joint(a).name == runtime.profile.left_hip ||
+          skeleton.joint(a).name == runtime.profile.right_hip) {
+        leg[static_cast<size_t>(j)] = 1;
+      }
+    }
+  }
+  ASSERT_EQ(std::count(leg.begin(), leg.end(), 1) % 2, 0);
+  int legs_moved = 0, others_moved_fed_back = 0;
+  for (int f = 0; f < kLength; ++f) {
+    const size_t k = static_cast<size_t>(f);
+    for (int j = 0; j < skeleton.num_joints(); ++j) {
+      const size_t i = static_cast<size_t>(j);
+      const bool same = output_toes[k].rotations[i].coeffs() == feet[k].rotations[i].coeffs();
+      if (leg[i]) {
+        legs_moved += same ? 0 : 1;
+      } else {
+        EXPECT_TRUE(same) << skeleton.joint(j).name << " on frame " << f;
+        if (toes[k].rotations[i].coeffs() != feet[k].rotations[i].coeffs()) ++others_moved_fed_back;
+      }
+    }
+  }
+  EXPECT_GT(legs_moved, kLength);  // the toes were planted
+  EXPECT_GT(others_moved_fed_back, kLength);
 }
 
 TEST(ModelInBetweener, RefusesAnotherSkeleton) {

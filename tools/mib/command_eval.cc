@@ -77,7 +77,8 @@ std::vector<ControllerOptions> model_variants(const EvalCommandOptions& options)
   for (const std::string& name : options.foot_ik) {
     eval::FootIkMode mode;
     if (!eval::parse_foot_ik_mode(name, &mode)) {
-      throw Error(fmt::format("--foot-ik {}: expected off, ankles, feet or toes", name));
+      throw Error(
+          fmt::format("--foot-ik {}: expected off, ankles, feet, toes or output-toes", name));
     }
     modes.push_back(mode);
   }
@@ -352,7 +353,8 @@ void register_eval_command(CLI::App& app) {
       ->add_option("--foot-ik", options->foot_ik,
                    "Models: foot IK variants, one run of each model per value: off, ankles "
                    "(locked from predicted contacts), feet (also their rotation held; the "
-                   "default), toes (also toe tips near the floor planted)")
+                   "default), toes (also toe tips near the floor planted), output-toes (toe "
+                   "tips planted on the output only, not on the pose the network reads)")
       ->delimiter(',')
       ->type_name("MODE,...");
   command

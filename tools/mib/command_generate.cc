@@ -42,6 +42,7 @@ struct GenerateOptions {
   std::string html;
   int context = 10;
   bool no_foot_ik = false;
+  bool plant_toes = false;
   bool no_bidirectional = false;
   double trajectory_control = -1.0;
   bool quiet = false;
@@ -117,6 +118,7 @@ void run_generate(const GenerateOptions& o) {
   }
   options.context = o.context;
   options.foot_ik = !o.no_foot_ik;
+  options.plant_toes = o.plant_toes;
   options.bidirectional = !o.no_bidirectional;
   if (o.trajectory_control >= 0.0) options.trajectory_control = o.trajectory_control;
 
@@ -196,6 +198,11 @@ void register_generate_command(CLI::App& app) {
                    "Frames of the start clip to put before the start frame")
       ->capture_default_str();
   command->add_flag("--no-foot-ik", options->no_foot_ik, "Do not lock the feet");
+  command
+      ->add_flag("--plant-toes", options->plant_toes,
+                 "Also hold toe tips near the floor where they touched it, on the output only "
+                 "(less foot sliding; the legs a little off the network's motion)")
+      ->excludes("--no-foot-ik");
   command->add_flag("--no-bidirectional", options->no_bidirectional,
                     "Ego-centric predictions only (the paper's ablation)");
   command->add_option("--trajectory-control", options->trajectory_control,

@@ -19,6 +19,9 @@ namespace mib {
 struct KeysGenerationOptions {
   int context = 10;  // frames of the start clip put before the start frame (fewer if it has fewer)
   bool foot_ik = true;
+  // Also plant toe tips near the floor, on the output alone (ControllerOptions::toe_plant_feedback
+  // false): less sliding, the legs a little off the network's motion.
+  bool plant_toes = false;
   bool bidirectional = true;
   std::optional<double> trajectory_control;  // tau in [0, 1]; replaces the keys file's
   // How messages name the start and the keys; empty: "<keys file>: start" and

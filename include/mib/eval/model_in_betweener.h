@@ -26,8 +26,11 @@ namespace mib::eval {
 // The foot IK variants of the ablation (`mib eval --foot-ik`, runtime/foot_ik.h): none; ankles
 // locked from the predicted contacts (the reference's post-processing); also the planted foot's
 // rotation held (the runtime's default); also toe tips near the floor planted.
-enum class FootIkMode { kOff, kAnkles, kFeet, kToes };
-const char* foot_ik_mode_name(FootIkMode mode);  // "off", "ankles", "feet", "toes"
+// kToes plants the toes on the pose the network reads next frame, kOutputToes on the output alone
+// (ControllerOptions::toe_plant_feedback).
+enum class FootIkMode { kOff, kAnkles, kFeet, kToes, kOutputToes };
+// "off", "ankles", "feet", "toes", "output-toes"
+const char* foot_ik_mode_name(FootIkMode mode);
 // False for a name that is none of those.
 bool parse_foot_ik_mode(std::string_view name, FootIkMode* mode);
 // Sets the controller's foot IK options to `mode` (the runtime's defaults for kFeet).

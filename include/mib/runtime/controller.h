@@ -118,6 +118,11 @@ struct ControllerOptions {
   // default: with the IK fed back, the shift that holding the toes takes pulls the body off the
   // network's motion (LaFAN1 validation: L2P at 30 frames 2.51 against 2.29; RESULTS.md 0f).
   double toe_plant_height = 0.0;
+  // Whether planted toes are part of the pose the network reads next frame (with
+  // foot_ik_feedback), or (false) are planted on the output alone, after the feet were locked
+  // on the pose the network reads: the network then keeps its motion and only the output's
+  // legs move (LaFAN1 validation: foot skate -24 % at 120 frames for +0.7 % L2P; RESULTS.md 0i).
+  bool toe_plant_feedback = true;
   // Whether the network reads the pose after foot IK next frame, or (false) its own prediction,
   // foot IK then only shaping the output. Not fed back, the network's feet wander off their locks
   // until the locks are dragged along at their limit, and planted feet slide (RESULTS.md 0g).
@@ -282,6 +287,11 @@ class InBetweeningController {
   MoeNetwork network_;
   PoseAssembler assembler_;
   FootLocker feet_;
+  // Toe planting on the output alone (toe_plant_feedback false): a second locker with no
+  // contacts, applied to a copy of the state after feet_.
+  FootLocker output_toes_;
+  bool output_toes_on_ = false;
+  std::vector<float> no_contacts_;
   EffectorSolver effectors_;
   std::vector<ContactSensor> sensors_;
   int root_joint_ = -1;
