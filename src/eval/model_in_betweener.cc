@@ -121,6 +121,14 @@ ModelInBetweener::ModelInBetweener(const std::string& path, ControllerOptions op
     name_ += fmt::format("-in{:g}", options_.inertialization);
     notes.push_back(fmt::format("inertialization {:g} s", options_.inertialization));
   }
+  if (options_.foot_touchdown_speed[0] != ControllerOptions{}.foot_touchdown_speed[0] ||
+      options_.foot_touchdown_speed[1] != ControllerOptions{}.foot_touchdown_speed[1]) {
+    name_ += fmt::format("-td{:g}", options_.foot_touchdown_speed[0]);
+    notes.push_back(options_.foot_touchdown_speed[1] <= 0.0
+                        ? std::string("no touchdown speed")
+                        : fmt::format("touchdown {:g}-{:g} m/s", options_.foot_touchdown_speed[0],
+                                      options_.foot_touchdown_speed[1]));
+  }
   for (size_t i = 0; i < notes.size(); ++i) {
     display_name_ += (i == 0 ? " (" : ", ") + notes[i] + (i + 1 == notes.size() ? ")" : "");
   }

@@ -96,8 +96,19 @@ mib_add_cli_test(eval_inertialization_out_of_range EXIT 1
   OUTPUT "--inertialization -1: expected seconds in \\[0, 10\\]"
   ARGS eval --train ${walker} --test ${walker} --model "$MIB_SOURCE_DIR/models/bandai-namco.mib"
        --inertialization -1)
+# The touchdown-speed ablation: one row per value, named by it (the default has no suffix).
+mib_add_cli_test(eval_touchdown_speed_variants EXIT 0
+  OUTPUT "^  model bandai-namco \\(no touchdown speed\\) +[0-9.]+$"
+  ARGS eval -q --protocol long --profile "$MIB_SOURCE_DIR/profiles/bandai-namco.json" --lengths 30
+       --train "$MIB_SOURCE_DIR/examples/walk_normal.bvh"
+       --test "$MIB_SOURCE_DIR/examples/run_normal.bvh"
+       --model "$MIB_SOURCE_DIR/models/bandai-namco.mib" --touchdown-speed 0,2 --threads 1)
+mib_add_cli_test(eval_touchdown_speed_out_of_range EXIT 1
+  OUTPUT "--touchdown-speed 30: expected m/s in \\[0, 20\\]"
+  ARGS eval --train ${walker} --test ${walker} --model "$MIB_SOURCE_DIR/models/bandai-namco.mib"
+       --touchdown-speed 30)
 mib_add_cli_test(eval_variants_need_a_model EXIT 1
-  OUTPUT "--trajectory-control, --ground-truth-path, --compare-bidirectional, --foot-ik and --inertialization need --model"
+  OUTPUT "--trajectory-control, --ground-truth-path, --compare-bidirectional, --foot-ik, --inertialization and --touchdown-speed need --model"
   ARGS eval --train ${walker} --test ${walker} --baseline interp --ground-truth-path)
 mib_add_cli_test(eval_tau_out_of_range EXIT 1
   OUTPUT "--trajectory-control 2: expected values in \\[0, 1\\]"

@@ -54,6 +54,9 @@ struct EvalCommandOptions {
   bool compare_bidirectional = false;
   std::vector<std::string> foot_ik;     // foot IK modes (model_in_betweener.h); empty: the default
   std::vector<double> inertialization;  // seconds (ControllerOptions); empty: the default
+  // m/s: the first of ControllerOptions::foot_touchdown_speed (the second twice it); empty: the
+  // default.
+  std::vector<double> touchdown_speed;
 };
 
 // The in-betweener for a trained model file (the runtime controller).
@@ -67,8 +70,8 @@ std::unique_ptr<eval::InBetweener> load_model(const std::string& path, const std
                                                   options.ground_truth_path, name);
 }
 
-// Every variant of the models the options ask for: one per tau, foot IK mode and
-// inertialization (each, without the option, the default), each also ego-centric only with
+// Every variant of the models the options ask for: one per tau, foot IK mode, inertialization
+// and touchdown speed (each, without the option, the default), each also ego-centric only with
 // --compare-bidirectional.
 std::vector<ControllerOptions> model_variants(const EvalCommandOptions& options) {
   std::vector<double> taus = options.trajectory_control;
@@ -85,18 +88,24 @@ std::vector<ControllerOptions> model_variants(const EvalCommandOptions& options)
   if (modes.empty()) modes.push_back(eval::foot_ik_mode(ControllerOptions{}));
   std::vector<double> easings = options.inertialization;
   if (easings.empty()) easings.push_back(ControllerOptions{}.inertialization);
+  std::vector<double> touchdowns = options.touchdown_speed;
+  if (touchdowns.empty()) touchdowns.push_back(ControllerOptions{}.foot_touchdown_speed[0]);
   std::vector<ControllerOptions> variants;
   for (const bool bidirectional : {true, false}) {
     if (!bidirectional && !options.compare_bidirectional) continue;
     for (const double tau : taus) {
       for (const eval::FootIkMode mode : modes) {
         for (const double easing : easings) {
-          ControllerOptions controller;
-          controller.trajectory_control = tau;
-          controller.bidirectional = bidirectional;
-          eval::set_foot_ik_mode(mode, &controller);
-          controller.inertialization = easing;
-          variants.push_back(controller);
+          for (const double touchdown : touchdowns) {
+            ControllerOptions controller;
+            controller.trajectory_control = tau;
+            controller.bidirectional = bidirectional;
+            eval::set_foot_ik_mode(mode, &controller);
+            controller.inertialization = easing;
+            controller.foot_touchdown_speed[0] = touchdown;
+            controller.foot_touchdown_speed[1] = 2.0 * touchdown;
+            variants.push_back(controller);
+          }
         }
       }
     }
@@ -131,6 +140,7 @@ std::string command_line(const EvalCommandOptions& options) {
   if (options.compare_bidirectional) text += " --compare-bidirectional";
   text += list("--foot-ik", options.foot_ik, "{}");
   text += list("--inertialization", options.inertialization, "{:g}");
+  text += list("--touchdown-speed", options.touchdown_speed, "{:g}");
   if (!options.json.empty()) text += " --json " + options.json;
   if (!options.report.empty()) text += " --report " + options.report;
   return text;
@@ -211,12 +221,18 @@ void run_eval(EvalCommandOptions options) {
     seen.push_back(name);
     owned.push_back(eval::make_baseline(name));
   }
-  if (options.models.empty() && (options.ground_truth_path || options.compare_bidirectional ||
-                                 !options.trajectory_control.empty() || !options.foot_ik.empty() ||
-                                 !options.inertialization.empty())) {
+  if (options.models.empty() &&
+      (options.ground_truth_path || options.compare_bidirectional ||
+       !options.trajectory_control.empty() || !options.foot_ik.empty() ||
+       !options.inertialization.empty() || !options.touchdown_speed.empty())) {
     throw Error(
-        "--trajectory-control, --ground-truth-path, --compare-bidirectional, --foot-ik and "
-        "--inertialization need --model");
+        "--trajectory-control, --ground-truth-path, --compare-bidirectional, --foot-ik, "
+        "--inertialization and --touchdown-speed need --model");
+  }
+  for (const double speed : options.touchdown_speed) {
+    if (!(speed >= 0.0 && speed <= 20.0)) {
+      throw Error(fmt::format("--touchdown-speed {}: expected m/s in [0, 20]", speed));
+    }
   }
   for (const double seconds : options.inertialization) {
     if (!(seconds >= 0.0 && seconds <= 10.0)) {
@@ -363,6 +379,13 @@ void register_eval_command(CLI::App& app) {
                    "network's motion (0: not at all), one run of each model per value")
       ->delimiter(',')
       ->type_name("S,S,...");
+  command
+      ->add_option("--touchdown-speed", options->touchdown_speed,
+                   "Models: foot IK touchdown speeds (m/s), one run of each model per value V: a "
+                   "contact takes hold of a foot only once the network moves it slower than V "
+                   "(in full; not at all from 2V; 0: at any speed; default 2)")
+      ->delimiter(',')
+      ->type_name("V,V,...");
   command->add_option("--threads", options->threads, "Threads reading files and running models")
       ->capture_default_str();
   command->add_flag("-q,--quiet", options->quiet, "No progress on stderr");
