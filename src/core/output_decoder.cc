@@ -145,4 +145,14 @@ bool decode_phase_update(const FeatureLayout& layout, Eigen::Ref<const Eigen::Ve
   return true;
 }
 
+void apply_phase_update(const PhaseUpdate& update, double dt, float pull, PhaseSample* phase) {
+  constexpr double kTwoPi = 6.283185307179586;
+  const float frequency = std::abs(update.frequency);
+  const float advanced = wrap_phase(phase->phase + frequency * dt);
+  const float predicted = wrap_phase(std::atan2(update.x, update.y) / kTwoPi);
+  phase->phase = wrap_phase(advanced + pull * phase_difference(advanced, predicted));
+  phase->amplitude = std::abs(update.amplitude);
+  phase->frequency = frequency;
+}
+
 }  // namespace mib

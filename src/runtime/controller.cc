@@ -14,8 +14,6 @@
 namespace mib {
 namespace {
 
-constexpr double kTwoPi = 6.283185307179586;
-
 Vec3 lerp(const Vec3& a, const Vec3& b, double t) { return a + t * (b - a); }
 
 // Spherical interpolation of unit vectors (falls back to a normalised lerp when they are
@@ -438,15 +436,8 @@ void InBetweeningController::update_phases(bool shift_contacts, float pull) {
   for (int k = 0; k < kPhaseUpdateKeys; ++k) {
     const int sample = series_.key_sample(kFirstPhaseUpdateKey + k);
     for (int c = 0; c < channels; ++c) {
-      const PhaseUpdate& u = phase_updates_[static_cast<size_t>(k * channels + c)];
-      PhaseSample& p = series_.phase(sample, c);
-      const float frequency = std::abs(u.frequency);
-      const float advanced = wrap_phase(p.phase + frequency * dt);
-      const float predicted = wrap_phase(std::atan2(u.x, u.y) / kTwoPi);
-      // Between the advanced and the predicted phase (the angular midpoint for pull 0.5).
-      p.phase = wrap_phase(advanced + pull * phase_difference(advanced, predicted));
-      p.amplitude = std::abs(u.amplitude);
-      p.frequency = frequency;
+      apply_phase_update(phase_updates_[static_cast<size_t>(k * channels + c)], dt, pull,
+                         &series_.phase(sample, c));
     }
   }
 }
@@ -606,7 +597,7 @@ void InBetweeningController::finish_step(const Eigen::VectorXf& output) {
 
   // Contacts and phases.
   decode_contacts(layout_, y_, contact_values_);
-  update_phases(true, 0.5f);
+  update_phases(true, kPhaseStepPull);
   std::span<float> contacts = series_.contacts(series_.pivot());
   for (size_t c = 0; c < contacts.size(); ++c) contacts[c] = smooth_contact(contact_values_[c]);
   series_.interpolate_future_keys();

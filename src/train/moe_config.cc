@@ -36,6 +36,10 @@ std::string validate_config(const MoeConfig& c) {
   if (!(c.phase_jitter_scale >= 0.0 && c.phase_jitter_scale <= 1.0)) {
     return "phase_jitter_scale must be in [0, 1]";
   }
+  if (!(c.phase_rollout >= 0.0 && c.phase_rollout <= 1.0)) return "phase_rollout must be in [0, 1]";
+  if (c.phase_rollout_steps < 1 || c.phase_rollout_steps > 120) {
+    return "phase_rollout_steps must be in 1..120";
+  }
   if (!(c.learning_rate > 0.0) || !std::isfinite(c.learning_rate)) {
     return "learning_rate must be positive";
   }
@@ -71,6 +75,8 @@ std::string format_config_json(const MoeConfig& c, int indent) {
   json["phase_jitter"] = c.phase_jitter;
   json["phase_jitter_turn"] = c.phase_jitter_turn;
   json["phase_jitter_scale"] = c.phase_jitter_scale;
+  json["phase_rollout"] = c.phase_rollout;
+  json["phase_rollout_steps"] = c.phase_rollout_steps;
   json["posture_residual"] = c.posture_residual;
   json["epochs"] = c.epochs;
   json["batch_size"] = c.batch_size;
@@ -127,6 +133,8 @@ MoeConfig parse_config_json(const std::string& text, const std::string& source,
   get("phase_jitter", &c.phase_jitter);
   get("phase_jitter_turn", &c.phase_jitter_turn);
   get("phase_jitter_scale", &c.phase_jitter_scale);
+  get("phase_rollout", &c.phase_rollout);
+  get("phase_rollout_steps", &c.phase_rollout_steps);
   get("posture_residual", &c.posture_residual);
   get("epochs", &c.epochs);
   get("batch_size", &c.batch_size);

@@ -29,6 +29,7 @@
 #include "moe_module.h"
 #include "phase_dropout.h"
 #include "phase_jitter.h"
+#include "phase_rollout.h"
 
 #ifndef MIB_GIT_COMMIT
 #define MIB_GIT_COMMIT ""
@@ -138,6 +139,7 @@ struct MoeTrainer::State {
   std::unique_ptr<AdamWRestarts> optimizer;
   std::vector<long long> train_ids;       // samples outside the held-out sequences
   std::vector<long long> validation_ids;  // the held-out samples used
+  SequenceFrames frames{{}};              // each row's frame in its sequence (phase rollout)
   // Position inside the current epoch (for checkpoints taken between batches).
   int epoch = 0;
   long long batch = 0;
@@ -235,6 +237,7 @@ std::unique_ptr<MoeTrainer::State> make_state(const MoeConfig& config, const Dat
         held_ids[static_cast<size_t>(i * static_cast<long long>(held_ids.size()) / keep)]);
   }
   if (state->train_ids.empty()) throw Error("no training samples left after the validation split");
+  state->frames = SequenceFrames(header.sequences);
 
   const FeatureLayout& layout = data.layout();
   MoeShape shape;
@@ -328,6 +331,70 @@ long long MoeTrainer::parameter_count() const {
 }
 const std::vector<MoeEpochReport>& MoeTrainer::history() const { return state_->history; }
 
+namespace {
+
+// Phase rollout (MoeConfig::phase_rollout) of the batch rows `ids`, whose raw inputs are x: for
+// the rows chosen, the network steps over the frames before each, as the runtime would, and the
+// phases it reaches replace the row's (phase_rollout.h). Rows rolled out equally far back step
+// together, one batched forward pass per frame.
+void roll_out_phases(MoeTrainer::State& s, int epoch, long long batch,
+                     std::span<const long long> ids, float* x) {
+  const MoeConfig& config = s.config;
+  const std::vector<RolloutRow> rows = phase_rollout_rows(
+      config.phase_rollout, config.phase_rollout_steps, config.seed, epoch, batch, ids, s.frames);
+  if (rows.empty()) return;
+  const DatasetReader& data = *s.data;
+  const FeatureLayout& layout = data.layout();
+  const size_t in = static_cast<size_t>(data.input_size());
+  const size_t out = static_cast<size_t>(data.output_size());
+  const double fps = data.header().frame_rate;
+  const double dt = 1.0 / fps;
+  const int samples_per_key = static_cast<int>(std::lround(fps / 6.0));
+  std::vector<RolledPhases> states(rows.size(), RolledPhases(layout, samples_per_key));
+  int longest = 0;
+  for (const RolloutRow& row : rows) longest = std::max(longest, row.steps);
+  torch::Tensor step_x = torch::empty({static_cast<int64_t>(rows.size()), data.input_size()});
+  std::vector<float> unused_y(rows.size() * out);
+  std::vector<long long> earlier;
+  std::vector<size_t> active;
+  const torch::NoGradGuard no_grad;
+  s.module->eval();
+  for (int back = longest; back >= 1; --back) {
+    active.clear();
+    earlier.clear();
+    for (size_t i = 0; i < rows.size(); ++i) {
+      if (rows[i].steps < back) continue;
+      active.push_back(i);
+      earlier.push_back(ids[static_cast<size_t>(rows[i].position)] - back);
+    }
+    const int m = static_cast<int>(active.size());
+    float* step_rows = step_x.data_ptr<float>();
+    fill_batch(data, earlier.data(), m, false, step_rows, unused_y.data());
+    for (int a = 0; a < m; ++a) {
+      float* row = step_rows + static_cast<size_t>(a) * in;
+      RolledPhases& state = states[active[static_cast<size_t>(a)]];
+      if (back == rows[active[static_cast<size_t>(a)]].steps) {
+        state.begin(row);
+      } else {
+        state.write(row);
+      }
+    }
+    const torch::Tensor y = (s.module->forward(step_x.narrow(0, 0, m)) * s.module->output_std() +
+                             s.module->output_mean())
+                                .contiguous();
+    const float* y_rows = y.data_ptr<float>();
+    for (int a = 0; a < m; ++a) {
+      states[active[static_cast<size_t>(a)]].step(y_rows + static_cast<size_t>(a) * out, dt);
+    }
+  }
+  s.module->train();
+  for (size_t i = 0; i < rows.size(); ++i) {
+    states[i].write(x + static_cast<size_t>(rows[i].position) * in);
+  }
+}
+
+}  // namespace
+
 std::optional<MoeEpochReport> MoeTrainer::train_epoch(
     const std::function<bool(const MoeBatchProgress&)>& after_batch) {
   State& s = *state_;
@@ -354,6 +421,10 @@ std::optional<MoeEpochReport> MoeTrainer::train_epoch(
     }
     fill_batch(data, ids.data(), n, config.posture_residual, x.data_ptr<float>(),
                y.data_ptr<float>());
+    if (s.gated && config.phase_rollout > 0.0) {
+      roll_out_phases(s, epoch, b, std::span<const long long>(ids.data(), static_cast<size_t>(n)),
+                      x.data_ptr<float>());
+    }
     if (s.gated) {
       const PhaseJitter jitter{config.phase_jitter, config.phase_jitter_turn,
                                config.phase_jitter_scale};

@@ -71,6 +71,35 @@ TEST(MoeTrainer, ResumingAfterAnInterruptionGivesTheSameRun) {
   EXPECT_EQ(resumed.parameters(), straight.parameters());
 }
 
+// With phase rollout the network's own phases enter training (the run differs from one
+// without), and a resumed run still repeats bit for bit.
+TEST(MoeTrainer, PhaseRolloutChangesTheRunAndResumesExactly) {
+  const test::ScratchDir dir;
+  const std::string path = test::write_moe_dataset(dir, "rollout.mibdata", 240, 2, 4);
+  const DatasetReader data(path);
+  MoeConfig config = test::small_config();
+  config.max_samples_per_epoch = 120;
+  MoeTrainer plain(config, data, path);
+  while (!plain.finished()) plain.train_epoch();
+  config.phase_rollout = 0.5;
+  config.phase_rollout_steps = 12;  // past keys too (5 frames a key at 30 fps)
+  MoeTrainer straight(config, data, path);
+  while (!straight.finished()) straight.train_epoch();
+  EXPECT_NE(straight.parameters(), plain.parameters());
+
+  const std::string checkpoint = dir.file("rollout.ckpt");
+  {
+    MoeTrainer first(config, data, path);
+    ASSERT_TRUE(first.train_epoch().has_value());
+    ASSERT_FALSE(first.train_epoch([](const MoeBatchProgress& p) { return p.batch < 1; }));
+    first.save_checkpoint(checkpoint);
+  }
+  MoeTrainer resumed = MoeTrainer::resume(checkpoint, data, path);
+  EXPECT_EQ(resumed.config().phase_rollout, 0.5);
+  while (!resumed.finished()) resumed.train_epoch();
+  EXPECT_EQ(resumed.parameters(), straight.parameters());
+}
+
 TEST(MoeTrainer, ResumeRefusesOtherData) {
   const test::ScratchDir dir;
   const std::string path = test::write_moe_dataset(dir, "a.mibdata", 64);
@@ -251,6 +280,10 @@ TEST(MoeConfig, ParsesKnownKeysAndRejectsOthers) {
   EXPECT_THROW(parse_config_json(R"({"phase_jitter_turn": 0.6})", "c.json"), Error);
   EXPECT_THROW(parse_config_json(R"({"phase_jitter_scale": -0.1})", "c.json"), Error);
   EXPECT_EQ(parse_config_json(R"({"phase_jitter": 0.5})", "c.json").phase_jitter, 0.5);
+  EXPECT_THROW(parse_config_json(R"({"phase_rollout": 1.5})", "c.json"), Error);
+  EXPECT_THROW(parse_config_json(R"({"phase_rollout_steps": 0})", "c.json"), Error);
+  EXPECT_THROW(parse_config_json(R"({"phase_rollout_steps": 121})", "c.json"), Error);
+  EXPECT_EQ(parse_config_json(R"({"phase_rollout_steps": 2})", "c.json").phase_rollout_steps, 2);
   EXPECT_EQ(MoeConfig{}.phase_dropout, 0.0);  // older checkpoints' configs parse unchanged
   EXPECT_THROW(parse_config_json(R"({"hidden": "big"})", "c.json"), Error);
   EXPECT_THROW(parse_config_json("[1]", "c.json"), Error);

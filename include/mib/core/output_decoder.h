@@ -14,6 +14,7 @@
 
 #include "mib/core/character_state.h"
 #include "mib/core/feature_layout.h"
+#include "mib/core/phase_series.h"
 
 namespace mib {
 
@@ -61,6 +62,15 @@ struct PhaseUpdate {
 };
 bool decode_phase_update(const FeatureLayout& layout, Eigen::Ref<const Eigen::VectorXf> y,
                          std::span<PhaseUpdate> updates);
+
+// The runtime's phase step for one key sample (reference-system.md section 6.2): the phase
+// advances by the predicted frequency over `dt` seconds and is then pulled toward the predicted
+// phase (`pull` 0: not at all, 0.5: the angular midpoint, 1: the prediction); amplitude and
+// frequency become the predicted ones. The one rule the controller and the trainer's phase
+// rollout (MoeConfig::phase_rollout) both follow.
+void apply_phase_update(const PhaseUpdate& update, double dt, float pull, PhaseSample* phase);
+// The pull of the controller's every step (its warm-up has its own, ControllerOptions).
+inline constexpr float kPhaseStepPull = 0.5f;
 
 }  // namespace mib
 

@@ -41,6 +41,15 @@ struct MoeConfig {
   double phase_jitter = 0.0;
   double phase_jitter_turn = 0.1;
   double phase_jitter_scale = 0.4;
+  // Share of training samples whose phases are rolled out (src/train/phase_rollout.h): the
+  // network, in eval mode and without gradients, steps from the autoencoder's phases of a frame
+  // 1..phase_rollout_steps (at most 120, drawn per sample) before, on the data's poses, updating
+  // the phases as the runtime does, and the sample is trained on the phases it reached (keys
+  // 6..12 and the past keys within the rollout). Scheduled sampling of the phases: at run time the
+  // network reads the phases it predicted itself. Jitter and dropout apply after it. Validation
+  // never rolls out.
+  double phase_rollout = 0.0;
+  int phase_rollout_steps = 4;
   // The network predicts each bone's change from the input posture to the next one rather than
   // the next posture itself (mib/core/posture_residual.h; the model records it). Off: the
   // reference's absolute prediction.
