@@ -61,9 +61,11 @@ struct TrainOptions {
   std::string precision;
   double phase_dropout = 0.0;
   double phase_jitter = 0.0;
+  double phase_rollout = 0.0;
   const CLI::Option* seed_option = nullptr;
   const CLI::Option* phase_dropout_option = nullptr;
   const CLI::Option* phase_jitter_option = nullptr;
+  const CLI::Option* phase_rollout_option = nullptr;
   const CLI::Option* epochs_option = nullptr;
   const CLI::Option* threads_option = nullptr;
   const CLI::Option* max_samples_option = nullptr;
@@ -84,6 +86,7 @@ train::MoeConfig fresh_config(const TrainOptions& options) {
   if (options.precision_option->count() > 0) config.precision = options.precision;
   if (options.phase_dropout_option->count() > 0) config.phase_dropout = options.phase_dropout;
   if (options.phase_jitter_option->count() > 0) config.phase_jitter = options.phase_jitter;
+  if (options.phase_rollout_option->count() > 0) config.phase_rollout = options.phase_rollout;
   if (const std::string problem = train::validate_config(config); !problem.empty()) {
     throw Error(problem);
   }
@@ -113,6 +116,9 @@ void check_resumed_config(const TrainOptions& options, const train::MoeConfig& s
   if (options.seed_option->count() > 0 && options.seed != saved.seed) throw differs("--seed");
   if (options.phase_jitter_option->count() > 0 && options.phase_jitter != saved.phase_jitter) {
     throw differs("--phase-jitter");
+  }
+  if (options.phase_rollout_option->count() > 0 && options.phase_rollout != saved.phase_rollout) {
+    throw differs("--phase-rollout");
   }
   if (options.max_samples_option->count() > 0 &&
       options.max_samples != saved.max_samples_per_epoch) {
@@ -351,6 +357,13 @@ void register_train_command(CLI::App& app) {
           ->add_option("--phase-jitter", options->phase_jitter,
                        "Share of training samples whose phases are turned and scaled per channel "
                        "(the config's phase_jitter_turn and phase_jitter_scale say how far)")
+          ->check(CLI::Range(0.0, 1.0))
+          ->default_str("0");
+  options->phase_rollout_option =
+      command
+          ->add_option("--phase-rollout", options->phase_rollout,
+                       "Share of training samples whose phases the network rolls out itself over "
+                       "up to the config's phase_rollout_steps frames before them")
           ->check(CLI::Range(0.0, 1.0))
           ->default_str("0");
   command->add_flag("-q,--quiet", options->quiet, "No progress line on stderr (epoch lines stay)");
