@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mib/offline/error.h"
+#include "phase_rollout.h"
 
 namespace mib::train {
 namespace {
@@ -37,8 +38,8 @@ std::string validate_config(const MoeConfig& c) {
     return "phase_jitter_scale must be in [0, 1]";
   }
   if (!(c.phase_rollout >= 0.0 && c.phase_rollout <= 1.0)) return "phase_rollout must be in [0, 1]";
-  if (c.phase_rollout_steps < 1 || c.phase_rollout_steps > 120) {
-    return "phase_rollout_steps must be in 1..120";
+  if (c.phase_rollout_steps < 1 || c.phase_rollout_steps > kMaxPhaseRolloutSteps) {
+    return fmt::format("phase_rollout_steps must be in 1..{}", kMaxPhaseRolloutSteps);
   }
   if (!(c.learning_rate > 0.0) || !std::isfinite(c.learning_rate)) {
     return "learning_rate must be positive";

@@ -19,6 +19,7 @@
 
 namespace mib::train {
 
+// The longest rollout MoeConfig::phase_rollout_steps allows (4 s at 30 fps).
 inline constexpr int kMaxPhaseRolloutSteps = 120;
 
 // Which frame of its sequence (clip or mirror) each dataset row is: row first_sample + f is the
