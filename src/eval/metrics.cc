@@ -1,5 +1,6 @@
 #include "mib/eval/metrics.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -90,6 +91,18 @@ void accumulate_foot_skate(const GlobalMotion& motion, const FootSkateOptions& o
         out->add(std::hypot(step.x(), step.z()) * to_cm);
       }
       previous = current;
+    }
+  }
+}
+
+void accumulate_foot_penetration(const GlobalMotion& motion, const FootSkateOptions& options,
+                                 MeanAccumulator* out) {
+  const double to_cm = options.unit_scale * 100.0;
+  for (const FootPoint& foot : options.feet) {
+    for (int f = 1; f < motion.num_frames; ++f) {
+      const Vec3 point =
+          motion.rotation(f, foot.joint) * foot.local_offset + motion.position(f, foot.joint);
+      out->add(std::max(0.0, foot.ground_height - point.y()) * to_cm);
     }
   }
 }

@@ -129,6 +129,14 @@ ModelInBetweener::ModelInBetweener(const std::string& path, ControllerOptions op
                         : fmt::format("touchdown {:g}-{:g} m/s", options_.foot_touchdown_speed[0],
                                       options_.foot_touchdown_speed[1]));
   }
+  if (!options_.keep_toes_above_floor && options_.foot_ik) {
+    name_ += "-no-toe-floor";
+    notes.push_back("toes may sink below the floor");
+  }
+  if (!options_.blend_feet_in_air && options_.foot_ik) {
+    name_ += "-no-feet-blend";
+    notes.push_back("planted feet blended into the key");
+  }
   for (size_t i = 0; i < notes.size(); ++i) {
     display_name_ += (i == 0 ? " (" : ", ") + notes[i] + (i + 1 == notes.size() ? ")" : "");
   }

@@ -130,6 +130,8 @@ void score_motion(const Setup& setup, int clip_index, std::span<const Pose> pose
   if (!setup.feet.empty()) {
     accumulate_foot_skate(motion, setup.foot_skate[static_cast<size_t>(clip_index)],
                           &scores->metrics["foot_skate" + suffix]);
+    accumulate_foot_penetration(motion, setup.foot_skate[static_cast<size_t>(clip_index)],
+                                &scores->metrics["foot_penetration" + suffix]);
   }
   accumulate_joint_updates(poses, setup.frame_time, &scores->metrics["joint_updates" + suffix]);
 }
@@ -471,7 +473,9 @@ EvalResults evaluate(const std::vector<EvalClip>& train, const std::vector<EvalC
 
   results.metrics = {"l2q", "l2p", "npss"};
   if (options.protocol == Protocol::kLong) {
-    if (!setup.feet.empty()) results.metrics.push_back("foot_skate");
+    if (!setup.feet.empty()) {
+      results.metrics.insert(results.metrics.end(), {"foot_skate", "foot_penetration"});
+    }
     results.metrics.insert(results.metrics.end(), {"joint_updates", "reach_cm", "reach_deg"});
   }
   results.seconds =

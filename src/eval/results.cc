@@ -10,6 +10,7 @@ const std::vector<MetricInfo>& metric_infos() {
       {"l2p", "L2P", "", "", 3},
       {"npss", "NPSS", "", "", 4},
       {"foot_skate", "Foot skate", "cm/frame", "foot_skate_ground_truth", 3},
+      {"foot_penetration", "Foot below the floor", "cm", "foot_penetration_ground_truth", 2},
       {"joint_updates", "Angular joint updates", "deg/s", "joint_updates_ground_truth", 1},
       {"reach_cm", "Target reach before correction (position)", "cm", "", 2},
       {"reach_deg", "Target reach before correction (rotation)", "deg", "", 2},

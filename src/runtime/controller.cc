@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "mib/core/character_root.h"
 #include "mib/core/clip_ops.h"
@@ -123,6 +124,7 @@ InBetweeningController::InBetweeningController(const RuntimeModel& model, Contro
   contact_values_.assign(static_cast<size_t>(d.contacts), 0.0f);
   release_.assign(static_cast<size_t>(d.contacts), 1);
   foot_hold_.assign(static_cast<size_t>(d.contacts), 1.0f);
+  foot_blend_.assign(static_cast<size_t>(feet_.num_feet()), 0.0);
   held_contacts_.assign(static_cast<size_t>(d.contacts), 0.0f);
   no_contacts_.assign(static_cast<size_t>(d.contacts), 0.0f);
   phase_updates_.resize(static_cast<size_t>(kPhaseUpdateKeys * d.phase_channels));
@@ -265,7 +267,9 @@ bool InBetweeningController::start(const MotionSequence& context, int frame, std
     }
     feet_.floor_height = lowest;
     output_toes_.floor_height = lowest;
+    context_floor_ = lowest;
   }
+  choose_toe_floor(false);
   feet_.reset(state_pose_);
   if (output_toes_on_) output_toes_.reset(state_pose_);
   const std::span<const float> context_contacts = contacts();
@@ -335,6 +339,20 @@ bool InBetweeningController::prepare_key(KeyPose* key, std::string* error) const
   return true;
 }
 
+void InBetweeningController::choose_toe_floor(bool with_key) {
+  double floor = -std::numeric_limits<double>::infinity();
+  if (options_.keep_toes_above_floor && feet_.num_feet() > 0) {
+    floor = context_floor_;
+    // A partial key's pose is the controller's own, not where the key stands.
+    if (with_key && !key_.partial &&
+        key_.pose.positions.size() == static_cast<size_t>(skeleton_.num_joints())) {
+      floor = std::min(floor, feet_.lowest_toe_tip(key_.pose));
+    }
+  }
+  feet_.toe_floor = floor;
+  output_toes_.toe_floor = floor;
+}
+
 void InBetweeningController::choose_released_feet() {
   // Locked feet unlock toward a key whose feet will be moved onto it: every foot of a full key or
   // of one whose root bone is pinned (the body is carried there), else only feet with a target.
@@ -383,6 +401,7 @@ bool InBetweeningController::set_target(const KeyPose& key, int frames,
   key_ = std::move(prepared);
   set_target_state(key_);
   choose_released_feet();
+  choose_toe_floor(true);
   segment_start_ = frame_;
   target_frame_ = frame_ + frames;
   // The automatic path: from where the character is and how it moves to the key's root. A key
@@ -812,7 +831,11 @@ void InBetweeningController::compose_output(const GlobalPose& base) {
   }
   const double window = options_.blend_in * duration;
   const double left = target_frame_ - frame_;
-  if (window <= 0.0 || left >= window || left <= 0.0) return;
+  const bool feet = options_.blend_feet_in_air && options_.foot_ik && feet_.num_feet() > 0;
+  if (window <= 0.0 || left >= window || left <= 0.0) {
+    std::fill(foot_blend_.begin(), foot_blend_.end(), 0.0);
+    return;
+  }
   const double t = 1.0 - left / window;
   for (size_t b = 0; b < bones_.size(); ++b) {
     const size_t j = static_cast<size_t>(model_->bone_joints[b]);
@@ -822,6 +845,16 @@ void InBetweeningController::compose_output(const GlobalPose& base) {
   const size_t root = static_cast<size_t>(model_->bone_joints[0]);
   output_pose_.positions[root] = lerp(base.positions[root], key_.pose.positions[root], t);
   assembler_.update_descendants(model_->bone_joints[0], &output_pose_);
+  if (!feet) return;
+  const std::span<const float> contacts = series_.contacts(series_.pivot());
+  for (int i = 0; i < feet_.num_feet(); ++i) {
+    double& progress = foot_blend_[static_cast<size_t>(i)];
+    const double c = std::clamp(
+        static_cast<double>(contacts[static_cast<size_t>(feet_.foot_sensor(i))]), 0.0, 1.0);
+    progress += (1.0 - c) * (t - progress);
+    progress = std::max(progress, std::max(0.0, 2.0 * t - 1.0));
+    feet_.blend_foot(i, base, key_.pose, progress, &output_pose_);
+  }
 }
 
 }  // namespace mib

@@ -134,6 +134,14 @@ void FootLocker::reset(const GlobalPose& pose) {
   hip_drop_ = 0.0;
 }
 
+double FootLocker::floor_lift(double depth) const {
+  const double full = toe_floor_depth[0];
+  const double none = std::max(toe_floor_depth[1], full);
+  if (depth <= 0.0 || depth >= none) return 0.0;
+  if (depth <= full) return depth;
+  return full * (none - depth) / (none - full);
+}
+
 double FootLocker::at_rest(const Vec3& step) const {
   if (touchdown_speed[1] <= 0.0) return 1.0;
   const double speed = std::hypot(step.x(), step.z()) * frame_rate;
@@ -241,7 +249,11 @@ void FootLocker::apply(std::span<const float> contacts, GlobalPose* pose,
   }
   for (int i = 0; i < num_feet(); ++i) {
     Foot& foot = feet_[static_cast<size_t>(i)];
-    if ((foot.target - sensor_position(*pose, i)).squaredNorm() >= 1e-10) {
+    // The solve moves the foot without turning it: its toe tip moves as the sensor does.
+    const Vec3 sensor = sensor_position(*pose, i);
+    const double tip_height = toe_tip_position(*pose, i).y() + (foot.target.y() - sensor.y());
+    foot.target.y() += floor_lift(toe_floor - tip_height);
+    if ((foot.target - sensor).squaredNorm() >= 1e-10) {
       solve(foot, foot.target, pose);
     }
     if (toe_plant_height > 0.0) {
@@ -251,6 +263,19 @@ void FootLocker::apply(std::span<const float> contacts, GlobalPose* pose,
     }
     foot.fed = network_sees_result ? sensor_position(*pose, i) : foot.predicted;
   }
+}
+
+void FootLocker::blend_foot(int foot, const GlobalPose& from, const GlobalPose& to, double weight,
+                            GlobalPose* pose) const {
+  const Foot& f = feet_[static_cast<size_t>(foot)];
+  const Vec3 start = sensor_position(from, foot);
+  const Vec3 target = start + weight * (sensor_position(to, foot) - start);
+  for (const int joint : f.chain) {
+    const size_t j = static_cast<size_t>(joint);
+    pose->rotations[j] = from.rotations[j].slerp(weight, to.rotations[j]).normalized();
+  }
+  assembler_->update_descendants(f.joint, pose);
+  solve(f, target, pose);
 }
 
 void FootLocker::solve(const Foot& foot, const Vec3& sensor_target, GlobalPose* pose) const {

@@ -14,7 +14,7 @@ mib_add_cli_test(eval_long_fixture EXIT 0
   ARGS eval -q --protocol long --profile ${walker_profile} --lengths 30,60
        --train ${walker} --test ${walker} --baseline interp,zerovel)
 mib_add_cli_test(eval_long_writes_json_and_report EXIT 0
-  OUTPUT "wrote eval_long\\.md and 7 figures beside it"
+  OUTPUT "wrote eval_long\\.md and 8 figures beside it"
   ARGS eval -q --protocol long --profile ${walker_profile} --lengths 30,60
        --train ${walker} --test ${walker} --baseline interp --baseline zerovel
        --json eval_long.json --report eval_long.md)
@@ -107,8 +107,27 @@ mib_add_cli_test(eval_touchdown_speed_out_of_range EXIT 1
   OUTPUT "--touchdown-speed 30: expected m/s in \\[0, 20\\]"
   ARGS eval --train ${walker} --test ${walker} --model "$MIB_SOURCE_DIR/models/bandai-namco.mib"
        --touchdown-speed 30)
+# Run-time features switched off one at a time: one row each, named by what it lacks.
+mib_add_cli_test(eval_without_variants EXIT 0
+  OUTPUT "^  model bandai-namco \\(planted feet blended into the key\\) +[0-9.]+$"
+  ARGS eval -q --protocol long --profile "$MIB_SOURCE_DIR/profiles/bandai-namco.json" --lengths 30
+       --train "$MIB_SOURCE_DIR/examples/walk_normal.bvh"
+       --test "$MIB_SOURCE_DIR/examples/run_normal.bvh"
+       --model "$MIB_SOURCE_DIR/models/bandai-namco.mib" --without toe-floor,feet-blend
+       --threads 1)
+mib_add_cli_test(eval_without_both_at_once EXIT 0
+  OUTPUT "^  model bandai-namco \\(toes may sink below the floor, planted feet blended into the key\\) +[0-9.]+$"
+  ARGS eval -q --protocol long --profile "$MIB_SOURCE_DIR/profiles/bandai-namco.json" --lengths 30
+       --train "$MIB_SOURCE_DIR/examples/walk_normal.bvh"
+       --test "$MIB_SOURCE_DIR/examples/run_normal.bvh"
+       --model "$MIB_SOURCE_DIR/models/bandai-namco.mib" --without toe-floor+feet-blend
+       --threads 1)
+mib_add_cli_test(eval_without_unknown_feature EXIT 1
+  OUTPUT "--without: toe-plant: expected toe-floor, feet-blend, or several joined by \\+"
+  ARGS eval --train ${walker} --test ${walker} --model "$MIB_SOURCE_DIR/models/bandai-namco.mib"
+       --without toe-plant)
 mib_add_cli_test(eval_variants_need_a_model EXIT 1
-  OUTPUT "--trajectory-control, --ground-truth-path, --compare-bidirectional, --foot-ik, --inertialization and --touchdown-speed need --model"
+  OUTPUT "--trajectory-control, --ground-truth-path, --compare-bidirectional, --without, --foot-ik, --inertialization and --touchdown-speed need --model"
   ARGS eval --train ${walker} --test ${walker} --baseline interp --ground-truth-path)
 mib_add_cli_test(eval_tau_out_of_range EXIT 1
   OUTPUT "--trajectory-control 2: expected values in \\[0, 1\\]"

@@ -1,6 +1,6 @@
 // The per-window metrics on hand-computed cases: quaternion and position distances, foot skate of
-// a sliding foot (tests/data/eval/slide.bvh), joint updates of a turning joint (spin.bvh), target
-// reach, and which profile contacts count as feet.
+// a sliding foot (tests/data/eval/slide.bvh) and its depth below a floor, joint updates of a
+// turning joint (spin.bvh), target reach, and which profile contacts count as feet.
 #include "mib/eval/metrics.h"
 
 #include <gtest/gtest.h>
@@ -134,6 +134,22 @@ TEST(FootSkate, FastVerticalMotionDoesNotCount) {
   accumulate_foot_skate(clip_motion(clip), options, &slow);
   EXPECT_EQ(slow.weight, 39.0);
   EXPECT_NEAR(slow.mean(), 1.0, 1e-6);
+}
+
+TEST(FootPenetration, DepthBelowTheFloorInCentimetres) {
+  const Clip clip = read_bvh(mib::test::fixture_path("eval/slide.bvh"));
+  FootSkateOptions options;
+  options.feet = {FootPoint{1, Vec3(0.0, -5.0, 0.0), 2.0}};  // the floor 2 cm above the foot
+  options.unit_scale = 0.01;
+  MeanAccumulator depth;
+  accumulate_foot_penetration(clip_motion(clip), options, &depth);
+  EXPECT_EQ(depth.weight, 39.0);  // frames 1 on, as foot skate's steps
+  EXPECT_NEAR(depth.mean(), 2.0, 1e-6);
+  options.feet[0].ground_height = -0.5;  // the foot stands above the floor: no depth
+  MeanAccumulator above;
+  accumulate_foot_penetration(clip_motion(clip), options, &above);
+  EXPECT_EQ(above.weight, 39.0);
+  EXPECT_EQ(above.mean(), 0.0);
 }
 
 TEST(JointUpdates, JointTurningAtKnownRate) {

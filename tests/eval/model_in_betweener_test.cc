@@ -6,11 +6,15 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "mib/core/kinematics.h"
 #include "mib/eval/eval_clips.h"
+#include "mib/eval/metrics.h"
 #include "mib/offline/error.h"
 #include "mib/runtime/model.h"
 #include "test_support.h"
@@ -168,6 +172,148 @@ TEST(ModelInBetweener, OutputToesMoveOnlyTheLegs) {
   }
   EXPECT_GT(legs_moved, kLength);  // the toes were planted
   EXPECT_GT(others_moved_fed_back, kLength);
+}
+
+// 60-frame transitions of the shipped LaFAN1 model on the validation subject's clips of the data
+// root (one window every 400 frames), with each window's floor: the lowest toe tip of its context
+// and key.
+class Lafan1Transitions : public ::testing::Test {
+ protected:
+  static constexpr int kContext = 10;
+  static constexpr int kLength = 60;
+  static constexpr int kBlend = kLength / 10;  // the output's blend into the key (blend_in)
+
+  void SetUp() override {
+    MIB_REQUIRE_DATA("lafan1/full");
+    std::vector<std::string> paths;
+    for (const char* name :
+         {"fallAndGetUp1", "ground1", "multipleActions1", "obstacles3", "pushAndFall1"}) {
+      paths.push_back(test::data_path(std::string("lafan1/full/") + name + "_subject4.bvh"));
+    }
+    clips_ = read_eval_clips(paths, 2);
+    RuntimeModel runtime;
+    std::string error;
+    ASSERT_TRUE(read_model(model_, &runtime, &error)) << error;
+    feet_ = foot_points(runtime.profile, clips_[0].clip.skeleton);
+    ASSERT_EQ(feet_.size(), 2u);
+    batches_.resize(clips_.size());
+    for (size_t c = 0; c < clips_.size(); ++c) {
+      const Clip& clip = clips_[c].clip;
+      const std::span<const Pose> frames(clip.frames);
+      batches_[c].skeleton = &clip.skeleton;
+      batches_[c].frame_time = clip.frame_time;
+      for (int start = 0; start + kContext + kLength < clip.num_frames(); start += 400) {
+        const Pose* key = &clip.frames[static_cast<size_t>(start + kContext + kLength)];
+        batches_[c].requests.push_back(
+            {frames.subspan(static_cast<size_t>(start), kContext), key, kLength, {}});
+        double floor = lowest_tip(*key);
+        for (int f = start; f < start + kContext; ++f) {
+          floor = std::min(floor, lowest_tip(frames[f]));
+        }
+        floors_.push_back(floor);
+      }
+    }
+    ASSERT_GE(floors_.size(), 30u);
+  }
+
+  // Where each foot's tip is (foot skate's points), in LaFAN1's centimetres.
+  std::vector<Vec3> tips(const Pose& pose) const {
+    const GlobalPose global = forward_kinematics(clips_.at(0).clip.skeleton, pose);
+    std::vector<Vec3> result;
+    for (const FootPoint& foot : feet_) {
+      const size_t j = static_cast<size_t>(foot.joint);
+      result.push_back(global.rotations[j] * foot.local_offset + global.positions[j]);
+    }
+    return result;
+  }
+  double lowest_tip(const Pose& pose) const {
+    double lowest = std::numeric_limits<double>::infinity();
+    for (const Vec3& tip : tips(pose)) lowest = std::min(lowest, tip.y());
+    return lowest;
+  }
+  // The mean of score(window, before, after) over each foot on each transition frame f in
+  // [first, last) (f >= 1) of every window run with `options`: `before` is the foot's tip on
+  // frame f - 1, `after` on frame f. A NaN score is not counted.
+  template <class Score>
+  double mean_over_tips(const ControllerOptions& options, int first, int last, Score score) const {
+    const std::vector<InBetweenAnswer> answers = run(options);
+    double sum = 0.0;
+    int count = 0;
+    for (size_t w = 0; w < answers.size(); ++w) {
+      for (int f = std::max(first, 1); f < last; ++f) {
+        const std::vector<Vec3> before = tips(answers[w].poses.at(static_cast<size_t>(f - 1)));
+        const std::vector<Vec3> after = tips(answers[w].poses.at(static_cast<size_t>(f)));
+        for (size_t foot = 0; foot < after.size(); ++foot) {
+          const double value = score(w, before[foot], after[foot]);
+          if (std::isnan(value)) continue;
+          sum += value;
+          ++count;
+        }
+      }
+    }
+    EXPECT_GT(count, 20);
+    return sum / std::max(count, 1);
+  }
+
+  // Every window's answer, in the order of floors_.
+  std::vector<InBetweenAnswer> run(const ControllerOptions& options) const {
+    ModelInBetweener model(model_, options, 2);
+    std::vector<InBetweenAnswer> answers;
+    for (const InBetweenBatch& batch : batches_) {
+      std::vector<InBetweenAnswer> part;
+      model.in_between(batch, &part);
+      answers.insert(answers.end(), part.begin(), part.end());
+    }
+    EXPECT_EQ(answers.size(), floors_.size());
+    return answers;
+  }
+
+  const std::string model_ = std::string(MIB_SOURCE_DIR) + "/models/lafan1.mib";
+  std::vector<EvalClip> clips_;
+  std::vector<FootPoint> feet_;
+  std::vector<InBetweenBatch> batches_;  // one per clip
+  std::vector<double> floors_;
+};
+
+// The LaFAN1 network sinks its toe tips into the floor (RESULTS.md section 0k); with the floor
+// kept under them (the default) they sink far less: the mean depth below each window's floor
+// over every transition frame and foot, before the output's blend into the key.
+TEST_F(Lafan1Transitions, ToeTipsStayAboveTheFloor) {
+  auto depth = [&](size_t w, const Vec3&, const Vec3& tip) {
+    return std::max(0.0, floors_[w] - tip.y());
+  };
+  ControllerOptions options;
+  const double kept = mean_over_tips(options, 1, kLength - kBlend - 1, depth);
+  options.keep_toes_above_floor = false;
+  const double sunk = mean_over_tips(options, 1, kLength - kBlend - 1, depth);
+  std::printf("toe tips below the floor: %.3f cm sunk, %.3f kept\n", sunk, kept);
+  EXPECT_GT(sunk, 0.2);
+  EXPECT_LT(kept, 0.3 * sunk);
+}
+
+// Blended into the key only while in the air (the default), the feet near the floor move less
+// over the blend than when every joint is blended into the key at once: a planted foot waits.
+TEST_F(Lafan1Transitions, PlantedFeetWaitToBeBlendedIntoTheKey) {
+  // Over the blend's frames (not the step onto the key): the horizontal movement of the tips
+  // within 1.5 cm of their floor, in centimetres per frame.
+  auto sliding = [&](size_t w, const Vec3& before, const Vec3& after) {
+    if (after.y() - floors_[w] >= 1.5) return std::numeric_limits<double>::quiet_NaN();
+    return std::hypot(after.x() - before.x(), after.z() - before.z());
+  };
+  ControllerOptions options;
+  const double in_air = mean_over_tips(options, kLength - kBlend, kLength - 1, sliding);
+  options.blend_feet_in_air = false;
+  const double at_once = mean_over_tips(options, kLength - kBlend, kLength - 1, sliding);
+  std::printf("blend: %.3f cm/frame at once, %.3f in the air\n", at_once, in_air);
+  EXPECT_LT(in_air, 0.8 * at_once);
+}
+
+TEST(ModelInBetweener, NamesTheVariantsWithoutTheFloorOrTheFeetBlend) {
+  ControllerOptions options;
+  options.keep_toes_above_floor = false;
+  EXPECT_EQ(ModelInBetweener(kModel, options, 1).name(), "bandai-namco-no-toe-floor");
+  options.blend_feet_in_air = false;
+  EXPECT_EQ(ModelInBetweener(kModel, options, 1).name(), "bandai-namco-no-toe-floor-no-feet-blend");
 }
 
 TEST(ModelInBetweener, RefusesAnotherSkeleton) {

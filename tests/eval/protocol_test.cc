@@ -35,8 +35,9 @@ TEST(LongProtocol, InterpolationIsExactOnLinearMotion) {
   const EvalResults results = evaluate(clips, clips, {&interp, &zerovel}, long_options({30}));
   ASSERT_EQ(results.methods.size(), 2u);
   EXPECT_EQ(results.protocol, "long");
-  EXPECT_EQ(results.metrics, (std::vector<std::string>{"l2q", "l2p", "npss", "foot_skate",
-                                                       "joint_updates", "reach_cm", "reach_deg"}));
+  EXPECT_EQ(results.metrics,
+            (std::vector<std::string>{"l2q", "l2p", "npss", "foot_skate", "foot_penetration",
+                                      "joint_updates", "reach_cm", "reach_deg"}));
   const LengthScores& interp30 = results.methods[0].overall.at(30);
   // 160 frames, windows of 50 every 40: starts 0, 40, 80.
   EXPECT_EQ(interp30.windows, 3);
@@ -47,6 +48,9 @@ TEST(LongProtocol, InterpolationIsExactOnLinearMotion) {
   // The feet glide with the body at 1 cm per frame, in the truth and the interpolation alike.
   EXPECT_NEAR(interp30.value("foot_skate"), 1.0, 1e-6);
   EXPECT_NEAR(interp30.value("foot_skate_ground_truth"), 1.0, 1e-6);
+  // They glide on the floor, never below it.
+  EXPECT_NEAR(interp30.value("foot_penetration"), 0.0, 1e-9);
+  EXPECT_NEAR(interp30.value("foot_penetration_ground_truth"), 0.0, 1e-9);
   // Interpolation arrives at the key by construction: no reach error before any correction.
   EXPECT_NEAR(interp30.value("reach_cm"), 0.0, 1e-9);
   EXPECT_NEAR(interp30.value("reach_deg"), 0.0, 1e-9);

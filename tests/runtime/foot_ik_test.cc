@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
 
 #include "core/feature_test_support.h"
@@ -351,6 +352,83 @@ TEST(FootLocker, LetsAToeTipSlipThatWouldBeHeldTooFarAndHoldsNoneAtHoldZero) {
     const Vec3 predicted = locker.toe_tip_position(pose, 0);
     locker.apply(no_contact, &pose, slip ? std::span<const float>() : no_hold);
     EXPECT_LT((locker.toe_tip_position(pose, 0) - predicted).norm(), 1e-12) << slip;
+  }
+}
+
+TEST(FootLocker, LiftsAToeTipBelowTheFloorOntoItAndKeepsItsLockThere) {
+  LockFixture f;
+  FootLocker locker(f.skeleton, test::biped_feature_profile(), f.sensors, &f.assembler);
+  locker.toe_plant_height = 0.0;
+  const double floor = locker.lowest_toe_tip(bent_knees_pose(f, 0.0));
+  locker.toe_floor = floor;
+  locker.reset(bent_knees_pose(f, 0.0));
+  const std::vector<float> no_contact = {0.0f, 0.0f, 0.0f, 0.0f};
+  const std::vector<float> left_down = {0.0f, 0.0f, 1.0f, 0.0f};
+  // The body (and with it both predicted feet) sinks 3 cm: the free feet are lifted back onto the
+  // floor, not higher, keeping their rotation; the left foot, then locked, stays on it.
+  for (int step = 0; step < 3; ++step) {
+    GlobalPose pose = bent_knees_pose(f, 0.01 * step, 0.77);
+    const Quat foot_rotation = pose.rotations[static_cast<size_t>(f.skeleton.find("LeftFoot"))];
+    const Vec3 predicted = locker.toe_tip_position(pose, 1);
+    ASSERT_LT(predicted.y(), floor - 0.029);
+    locker.apply(step == 0 ? no_contact : left_down, &pose);
+    for (int foot = 0; foot < 2; ++foot) {
+      EXPECT_NEAR(locker.toe_tip_position(pose, foot).y(), floor, 1e-6) << step << foot;
+    }
+    EXPECT_NEAR(locker.toe_tip_position(pose, 1).x(), predicted.x(), 1e-6) << step;
+    EXPECT_NEAR(locker.toe_tip_position(pose, 1).z(), predicted.z(), 1e-6) << step;
+    EXPECT_TRUE(pose.rotations[static_cast<size_t>(f.skeleton.find("LeftFoot"))].isApprox(
+        foot_rotation, 1e-9))
+        << step;
+  }
+  // A tip further below the floor steps down to a lower one: from toe_floor_depth[1] it is left
+  // where the prediction has it, and between the depths the lift fades out.
+  for (const double sink : {0.08, 0.20}) {
+    GlobalPose deep = bent_knees_pose(f, 0.02, 0.80 - sink);
+    const double predicted = locker.toe_tip_position(deep, 1).y();
+    ASSERT_NEAR(predicted, floor - sink, 1e-3);
+    locker.apply(no_contact, &deep);
+    const double lift = sink < locker.toe_floor_depth[1]
+                            ? locker.toe_floor_depth[0] * (locker.toe_floor_depth[1] - sink) /
+                                  (locker.toe_floor_depth[1] - locker.toe_floor_depth[0])
+                            : 0.0;
+    EXPECT_NEAR(locker.toe_tip_position(deep, 1).y(), predicted + lift, 1e-6) << sink;
+  }
+  // Feet above the floor are left where the prediction has them; without a floor, nothing lifts.
+  GlobalPose high = bent_knees_pose(f, 0.02, 0.82);
+  const Vec3 right_high = locker.toe_tip_position(high, 1);
+  locker.apply(no_contact, &high);
+  EXPECT_LT((locker.toe_tip_position(high, 1) - right_high).norm(), 1e-9);
+  locker.toe_floor = -std::numeric_limits<double>::infinity();
+  GlobalPose low = bent_knees_pose(f, 0.02, 0.77);
+  const Vec3 right_low = locker.toe_tip_position(low, 1);
+  locker.apply(no_contact, &low);
+  EXPECT_LT((locker.toe_tip_position(low, 1) - right_low).norm(), 1e-9);
+}
+
+TEST(FootLocker, BlendsAFootFromOnePoseTowardAnotherKeepingTheLegWhole) {
+  LockFixture f;
+  FootLocker locker(f.skeleton, test::biped_feature_profile(), f.sensors, &f.assembler);
+  const GlobalPose from = bent_knees_pose(f, 0.0);
+  const GlobalPose to = bent_knees_pose(f, 0.10, 0.80, 0.4);  // 10 cm on, the left foot turned
+  const size_t foot = static_cast<size_t>(f.skeleton.find("LeftFoot"));
+  for (const double weight : {0.0, 0.5, 1.0}) {
+    GlobalPose pose = to;  // the rest of the body where `to` has it
+    locker.blend_foot(0, from, to, weight, &pose);
+    const Vec3 expected =
+        locker.sensor_position(from, 0) +
+        weight * (locker.sensor_position(to, 0) - locker.sensor_position(from, 0));
+    EXPECT_LT((locker.sensor_position(pose, 0) - expected).norm(), 1e-9) << weight;
+    EXPECT_TRUE(pose.rotations[foot].isApprox(
+        from.rotations[foot].slerp(weight, to.rotations[foot]).normalized(), 1e-9))
+        << weight;
+    for (int j = 1; j < f.skeleton.num_joints(); ++j) {
+      const size_t p = static_cast<size_t>(f.skeleton.joint(j).parent);
+      EXPECT_NEAR((pose.positions[static_cast<size_t>(j)] - pose.positions[p]).norm(),
+                  f.skeleton.joint(j).offset.norm(), 1e-9);
+    }
+    // The other foot is left as it was.
+    EXPECT_LT((locker.sensor_position(pose, 1) - locker.sensor_position(to, 1)).norm(), 1e-12);
   }
 }
 

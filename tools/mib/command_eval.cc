@@ -52,6 +52,7 @@ struct EvalCommandOptions {
   std::vector<double> trajectory_control;
   bool ground_truth_path = false;
   bool compare_bidirectional = false;
+  std::vector<std::string> without;     // run-time features also switched off, one at a time
   std::vector<std::string> foot_ik;     // foot IK modes (model_in_betweener.h); empty: the default
   std::vector<double> inertialization;  // seconds (ControllerOptions); empty: the default
   // m/s: the first of ControllerOptions::foot_touchdown_speed (the second twice it); empty: the
@@ -70,9 +71,35 @@ std::unique_ptr<eval::InBetweener> load_model(const std::string& path, const std
                                                   options.ground_truth_path, name);
 }
 
+// The run-time features --without can switch off.
+const std::vector<std::string>& runtime_features() {
+  static const std::vector<std::string> features = {"toe-floor", "feet-blend"};
+  return features;
+}
+
+// Splits a --without value at '+': the features switched off together.
+std::vector<std::string> features_of(const std::string& value) {
+  std::vector<std::string> features;
+  size_t begin = 0;
+  while (true) {
+    const size_t end = value.find('+', begin);
+    features.push_back(value.substr(begin, end - begin));
+    if (end == std::string::npos) return features;
+    begin = end + 1;
+  }
+}
+
+// Switches off the run-time features of a --without value (checked by the option's validator).
+void switch_off(const std::string& value, ControllerOptions* options) {
+  for (const std::string& feature : features_of(value)) {
+    if (feature == "toe-floor") options->keep_toes_above_floor = false;
+    if (feature == "feet-blend") options->blend_feet_in_air = false;
+  }
+}
+
 // Every variant of the models the options ask for: one per tau, foot IK mode, inertialization
 // and touchdown speed (each, without the option, the default), each also ego-centric only with
-// --compare-bidirectional.
+// --compare-bidirectional, and once without each feature --without names.
 std::vector<ControllerOptions> model_variants(const EvalCommandOptions& options) {
   std::vector<double> taus = options.trajectory_control;
   if (taus.empty()) taus.push_back(ControllerOptions{}.trajectory_control);
@@ -97,14 +124,17 @@ std::vector<ControllerOptions> model_variants(const EvalCommandOptions& options)
       for (const eval::FootIkMode mode : modes) {
         for (const double easing : easings) {
           for (const double touchdown : touchdowns) {
-            ControllerOptions controller;
-            controller.trajectory_control = tau;
-            controller.bidirectional = bidirectional;
-            eval::set_foot_ik_mode(mode, &controller);
-            controller.inertialization = easing;
-            controller.foot_touchdown_speed[0] = touchdown;
-            controller.foot_touchdown_speed[1] = 2.0 * touchdown;
-            variants.push_back(controller);
+            for (size_t off = 0; off <= options.without.size(); ++off) {
+              ControllerOptions controller;
+              controller.trajectory_control = tau;
+              controller.bidirectional = bidirectional;
+              eval::set_foot_ik_mode(mode, &controller);
+              controller.inertialization = easing;
+              controller.foot_touchdown_speed[0] = touchdown;
+              controller.foot_touchdown_speed[1] = 2.0 * touchdown;
+              if (off > 0) switch_off(options.without[off - 1], &controller);
+              variants.push_back(controller);
+            }
           }
         }
       }
@@ -138,6 +168,7 @@ std::string command_line(const EvalCommandOptions& options) {
   text += list("--trajectory-control", options.trajectory_control, "{:g}");
   if (options.ground_truth_path) text += " --ground-truth-path";
   if (options.compare_bidirectional) text += " --compare-bidirectional";
+  text += list("--without", options.without, "{}");
   text += list("--foot-ik", options.foot_ik, "{}");
   text += list("--inertialization", options.inertialization, "{:g}");
   text += list("--touchdown-speed", options.touchdown_speed, "{:g}");
@@ -222,11 +253,12 @@ void run_eval(EvalCommandOptions options) {
     owned.push_back(eval::make_baseline(name));
   }
   if (options.models.empty() &&
-      (options.ground_truth_path || options.compare_bidirectional ||
+      (options.ground_truth_path || options.compare_bidirectional || !options.without.empty() ||
        !options.trajectory_control.empty() || !options.foot_ik.empty() ||
        !options.inertialization.empty() || !options.touchdown_speed.empty())) {
     throw Error(
-        "--trajectory-control, --ground-truth-path, --compare-bidirectional, --foot-ik, "
+        "--trajectory-control, --ground-truth-path, --compare-bidirectional, --without, "
+        "--foot-ik, "
         "--inertialization and --touchdown-speed need --model");
   }
   for (const double speed : options.touchdown_speed) {
@@ -365,6 +397,25 @@ void register_eval_command(CLI::App& app) {
                     "trajectory-control ablation, with --trajectory-control)");
   command->add_flag("--compare-bidirectional", options->compare_bidirectional,
                     "Also run each model with ego-centric predictions only (no goal blend)");
+  command
+      ->add_option("--without", options->without,
+                   "Models: also run each model once without each of these run-time features "
+                   "(F+F: without both at once): toe-floor (toe tips kept above the floor), "
+                   "feet-blend (planted feet blended into the key only while in the air)")
+      ->delimiter(',')
+      ->check(CLI::Validator(
+          [](std::string& value) {
+            for (const std::string& feature : features_of(value)) {
+              const std::vector<std::string>& known = runtime_features();
+              if (std::find(known.begin(), known.end(), feature) == known.end()) {
+                return fmt::format("{}: expected {}, or several joined by +", feature,
+                                   fmt::join(known, ", "));
+              }
+            }
+            return std::string();
+          },
+          "FEATURE"))
+      ->type_name("F,F,...");
   command
       ->add_option("--foot-ik", options->foot_ik,
                    "Models: foot IK variants, one run of each model per value: off, ankles "

@@ -9,6 +9,8 @@
 //         the pairs where it is low (height above its floor level under 1.5 cm at the later
 //         frame) and slow vertically (under 1 m/s); averaged over those (pair, foot) events, in
 //         centimetres per frame.
+//   foot penetration: over the frames and feet, how far the foot is below its floor level (0 at or
+//         above it), in centimetres: feet sinking into the ground.
 //   joint updates (vividness): the mean angle between consecutive local rotations of all joints,
 //         in degrees per second.
 //   target reach: mean over joints of the position (cm) and global rotation (degrees) error of
@@ -77,6 +79,10 @@ std::vector<FootPoint> foot_points(const SkeletonProfile& profile, const Skeleto
 // Scores every consecutive frame pair of `motion`. Adds one value per (pair, foot) event.
 void accumulate_foot_skate(const GlobalMotion& motion, const FootSkateOptions& options,
                            MeanAccumulator* out);
+
+// Adds one value per (frame, foot), frames 1 on (the frames whose arrival foot skate scores).
+void accumulate_foot_penetration(const GlobalMotion& motion, const FootSkateOptions& options,
+                                 MeanAccumulator* out);
 
 // Adds one value per (frame pair, joint): the angle between consecutive local rotations, in
 // degrees per second (`frame_time` seconds apart).

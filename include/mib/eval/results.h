@@ -3,8 +3,9 @@
 // and report.h.
 //
 // Metric keys are the JSON keys: "l2q", "l2p", "npss" (both protocols) and, for the long protocol,
-// "foot_skate", "joint_updates" (each with a "*_ground_truth" twin that measures the ground truth
-// the same way: the same for every method, a reference, not a score), "reach_cm", "reach_deg".
+// "foot_skate", "foot_penetration", "joint_updates" (each with a "*_ground_truth" twin that
+// measures the ground truth the same way: the same for every method, a reference, not a score),
+// "reach_cm", "reach_deg".
 #ifndef MIB_EVAL_RESULTS_H_
 #define MIB_EVAL_RESULTS_H_
 

@@ -9,7 +9,8 @@
 //         "display_name": "interpolation",
 //         "l2q": {"5": 0.1646, "15": ...}, "l2p": {...}, "npss": {...},
 //         "windows": {"5": 576, ...},
-//         (long protocol) "foot_skate", "foot_skate_ground_truth", "joint_updates",
+//         (long protocol) "foot_skate", "foot_skate_ground_truth", "foot_penetration",
+//           "foot_penetration_ground_truth", "joint_updates",
 //           "joint_updates_ground_truth", "reach_cm", "reach_deg" (before any final
 //           correction): each {"30": ..., ...},
 //         "classes": {"walk": {"l2q": {...}, ..., "windows": {...}}, ...}

@@ -13,7 +13,8 @@
 // At the keyframe's frame the reach error of the prediction is recorded, then the state is set
 // to the keyframe exactly, so the next segment starts from it. The output pose blends into the
 // keyframe over the last `blend_in` of a segment; the autoregressive state does not (as in the
-// reference, the correction is for display only).
+// reference, the correction is for display only). With foot IK a planted foot waits to be blended
+// until it lifts (blend_feet_in_air), so that it does not slide into the key's place.
 //
 // A segment's first prediction differs from the motion before it (the context, or the motion
 // that arrived at the last key) by a one-step error the network makes; shown as is, it pops.
@@ -132,8 +133,16 @@ struct ControllerOptions {
   // speed): the network's contacts often rise while its foot is still landing (foot_ik.h,
   // RESULTS.md section 0).
   double foot_touchdown_speed[2] = {2.0, 4.0};
+  // With foot IK, toe tips are kept at or above the floor: the lower of the context's (the lowest
+  // toe tip of its last second, as for toe planting) and the keyframe's lowest toe tip, so that a
+  // key that stands lower (stepping down) is still reached (foot_ik.h).
+  bool keep_toes_above_floor = true;
   bool restore_bone_lengths = true;
   double blend_in = 0.1;  // output blends into the key over this part of a segment
+  // With foot IK, a foot the network has in contact is not blended toward the key's while it
+  // stays in contact, and catches up while it is in the air; from halfway through the blend a
+  // foot still planted is moved on, so that it reaches the key's by the key's frame.
+  bool blend_feet_in_air = true;
   // Seconds over which the output eases from the motion before a segment (the context, or the
   // key just reached) into the network's: the difference between the two, carried on at the
   // motion's velocity, decays (to 10 % at this time) instead of popping (0: no easing).
@@ -318,6 +327,9 @@ class InBetweeningController {
   // `path_t0_` to (end, end velocity) at `path_t1_` (seconds on the controller's clock), facing
   // turning from `path_yaw0_` to `path_yaw1_`; beyond the end it goes on at the end velocity.
   PathPoint auto_path_at(double time) const;
+  // Keeps the feet above the context's floor, or (`with_key`) the lower of it and the key's
+  // (keep_toes_above_floor).
+  void choose_toe_floor(bool with_key);
   double path_t0_ = 0.0, path_t1_ = 1.0, path_yaw0_ = 0.0, path_yaw1_ = 0.0;
   Vec3 path_p0_ = Vec3::Zero(), path_v0_ = Vec3::Zero(), path_p1_ = Vec3::Zero(),
        path_v1_ = Vec3::Zero();
@@ -325,6 +337,8 @@ class InBetweeningController {
   GlobalPose arrival_pose_;
   Eigen::VectorXf last_sane_output_;  // the network's, model mean before the first
   double body_reach_ = 0.0;           // metres: the furthest joint from the root bone, along bones
+  double context_floor_ = 0.0;        // metres: the lowest toe tip of the context's last second
+  std::vector<double> foot_blend_;    // per foot: how far it has been blended toward the key
   int diverged_frames_ = 0;
 
   // Scratch buffers (sized once).

@@ -47,9 +47,17 @@
 // goes. A tip that would have to be held further than `max_stretch` of the leg length from the
 // prediction is let go, and a shift nothing holds any more fades out (`toe_plant_fade` per frame)
 // instead of snapping back.
+//
+// Floor: a toe tip the network brings below `toe_floor` is lifted onto it (the foot's lock target
+// rises with it, the foot keeping its rotation), so that feet do not sink into the ground: the
+// LaFAN1 network's toe tips are 0.62 cm below the floor on average over 120-frame transitions, the
+// ground truth's 0.08 (RESULTS.md section 0k). Only as far as a tip has sunk: one far below the
+// floor is stepping down to a lower one (`toe_floor_depth`). A free leg the body was lowered for
+// (max_hip_drop) may not reach back up onto the floor in full.
 #ifndef MIB_RUNTIME_FOOT_IK_H_
 #define MIB_RUNTIME_FOOT_IK_H_
 
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -88,6 +96,11 @@ class FootLocker {
   // The contact `foot` was held with in the last apply() (touchdown_speed).
   float held_contact(int foot) const { return feet_[static_cast<size_t>(foot)].held; }
 
+  // Moves `foot` of `pose` (its world rotation and those below it, and the leg to its place) to
+  // `weight` of the way from where it is on `from` to where it is on `to`.
+  void blend_foot(int foot, const GlobalPose& from, const GlobalPose& to, double weight,
+                  GlobalPose* pose) const;
+
   // Where the sensor of `foot` is on `pose`.
   Vec3 sensor_position(const GlobalPose& pose, int foot) const;
   // Where `foot`'s sensor is held (its lock target, of the last apply()).
@@ -103,6 +116,12 @@ class FootLocker {
   double floor_height = 0.0;       // metres (the controller sets it from the context)
   double toe_plant_height = 0.02;  // metres above the floor (0: no toe planting)
   double toe_plant_fade = 0.5;     // per frame, of a released tip's correction
+  // Toe tips are kept at or above this height (metres; -infinity: anywhere), as far as they
+  // have sunk: a tip up to `toe_floor_depth[0]` below it is lifted onto it; one
+  // `toe_floor_depth[1]` or more below it steps down to a lower floor and is left where it is;
+  // between, the lift fades out (the tip still goes down as the network moves it down).
+  double toe_floor = -std::numeric_limits<double>::infinity();
+  double toe_floor_depth[2] = {0.04, 0.12};
   // A contact takes hold of a foot in full while the network moves it (horizontally, from where
   // it was fed) no faster than `touchdown_speed[0]`, not at all from `touchdown_speed[1]` on
   // (m/s; {0, 0}: at any speed). Contact labels allow up to the profile's velocity threshold.
@@ -133,6 +152,8 @@ class FootLocker {
   };
   // How far a contact may take hold of a foot the network moved by `step` in a frame.
   double at_rest(const Vec3& step) const;
+  // How far a toe tip `depth` metres below toe_floor is lifted.
+  double floor_lift(double depth) const;
   void hold_rotations(Foot* foot, double contact, GlobalPose* pose) const;
   void plant_toe(Foot* foot, double hold, double contact, GlobalPose* pose) const;
   void solve(const Foot& foot, const Vec3& sensor_target, GlobalPose* pose) const;
