@@ -137,6 +137,12 @@ ModelInBetweener::ModelInBetweener(const std::string& path, ControllerOptions op
     name_ += "-no-feet-blend";
     notes.push_back("planted feet blended into the key");
   }
+  if (options_.foot_release != ControllerOptions{}.foot_release && options_.foot_ik) {
+    name_ += fmt::format("-release{:g}", options_.foot_release);
+    notes.push_back(options_.foot_release <= 0.0
+                        ? std::string("feet held up to the key")
+                        : fmt::format("feet let go over the last {:g}", options_.foot_release));
+  }
   for (size_t i = 0; i < notes.size(); ++i) {
     display_name_ += (i == 0 ? " (" : ", ") + notes[i] + (i + 1 == notes.size() ? ")" : "");
   }

@@ -73,7 +73,7 @@ std::unique_ptr<eval::InBetweener> load_model(const std::string& path, const std
 
 // The run-time features --without can switch off.
 const std::vector<std::string>& runtime_features() {
-  static const std::vector<std::string> features = {"toe-floor", "feet-blend"};
+  static const std::vector<std::string> features = {"toe-floor", "feet-blend", "foot-release"};
   return features;
 }
 
@@ -94,6 +94,7 @@ void switch_off(const std::string& value, ControllerOptions* options) {
   for (const std::string& feature : features_of(value)) {
     if (feature == "toe-floor") options->keep_toes_above_floor = false;
     if (feature == "feet-blend") options->blend_feet_in_air = false;
+    if (feature == "foot-release") options->foot_release = 0.0;
   }
 }
 
@@ -401,7 +402,8 @@ void register_eval_command(CLI::App& app) {
       ->add_option("--without", options->without,
                    "Models: also run each model once without each of these run-time features "
                    "(F+F: without both at once): toe-floor (toe tips kept above the floor), "
-                   "feet-blend (planted feet blended into the key only while in the air)")
+                   "feet-blend (planted feet blended into the key only while in the air), "
+                   "foot-release (locked feet let go over the last tenth of a segment)")
       ->delimiter(',')
       ->check(CLI::Validator(
           [](std::string& value) {
