@@ -831,7 +831,6 @@ void InBetweeningController::compose_output(const GlobalPose& base) {
   }
   const double window = options_.blend_in * duration;
   const double left = target_frame_ - frame_;
-  const bool feet = options_.blend_feet_in_air && options_.foot_ik && feet_.num_feet() > 0;
   if (window <= 0.0 || left >= window || left <= 0.0) {
     std::fill(foot_blend_.begin(), foot_blend_.end(), 0.0);
     return;
@@ -845,7 +844,7 @@ void InBetweeningController::compose_output(const GlobalPose& base) {
   const size_t root = static_cast<size_t>(model_->bone_joints[0]);
   output_pose_.positions[root] = lerp(base.positions[root], key_.pose.positions[root], t);
   assembler_.update_descendants(model_->bone_joints[0], &output_pose_);
-  if (!feet) return;
+  if (!options_.blend_feet_in_air || !options_.foot_ik) return;
   const std::span<const float> contacts = series_.contacts(series_.pivot());
   for (int i = 0; i < feet_.num_feet(); ++i) {
     double& progress = foot_blend_[static_cast<size_t>(i)];

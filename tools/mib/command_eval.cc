@@ -71,10 +71,22 @@ std::unique_ptr<eval::InBetweener> load_model(const std::string& path, const std
                                                   options.ground_truth_path, name);
 }
 
-// The run-time features --without can switch off.
-const std::vector<std::string>& runtime_features() {
-  static const std::vector<std::string> features = {"toe-floor", "feet-blend", "foot-release"};
-  return features;
+// The run-time features --without can switch off, and how.
+struct RuntimeFeature {
+  const char* name;
+  void (*switch_off)(ControllerOptions* options);
+};
+constexpr RuntimeFeature kRuntimeFeatures[] = {
+    {"toe-floor", [](ControllerOptions* o) { o->keep_toes_above_floor = false; }},
+    {"feet-blend", [](ControllerOptions* o) { o->blend_feet_in_air = false; }},
+    {"foot-release", [](ControllerOptions* o) { o->foot_release = 0.0; }},
+};
+
+const RuntimeFeature* find_runtime_feature(const std::string& name) {
+  for (const RuntimeFeature& feature : kRuntimeFeatures) {
+    if (name == feature.name) return &feature;
+  }
+  return nullptr;
 }
 
 // Splits a --without value at '+': the features switched off together.
@@ -91,10 +103,8 @@ std::vector<std::string> features_of(const std::string& value) {
 
 // Switches off the run-time features of a --without value (checked by the option's validator).
 void switch_off(const std::string& value, ControllerOptions* options) {
-  for (const std::string& feature : features_of(value)) {
-    if (feature == "toe-floor") options->keep_toes_above_floor = false;
-    if (feature == "feet-blend") options->blend_feet_in_air = false;
-    if (feature == "foot-release") options->foot_release = 0.0;
+  for (const std::string& name : features_of(value)) {
+    if (const RuntimeFeature* feature = find_runtime_feature(name)) feature->switch_off(options);
   }
 }
 
@@ -407,12 +417,12 @@ void register_eval_command(CLI::App& app) {
       ->delimiter(',')
       ->check(CLI::Validator(
           [](std::string& value) {
-            for (const std::string& feature : features_of(value)) {
-              const std::vector<std::string>& known = runtime_features();
-              if (std::find(known.begin(), known.end(), feature) == known.end()) {
-                return fmt::format("{}: expected {}, or several joined by +", feature,
-                                   fmt::join(known, ", "));
-              }
+            for (const std::string& name : features_of(value)) {
+              if (find_runtime_feature(name) != nullptr) continue;
+              std::vector<std::string> known;
+              for (const RuntimeFeature& feature : kRuntimeFeatures) known.push_back(feature.name);
+              return fmt::format("{}: expected {}, or several joined by +", name,
+                                 fmt::join(known, ", "));
             }
             return std::string();
           },
