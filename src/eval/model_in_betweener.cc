@@ -143,6 +143,10 @@ ModelInBetweener::ModelInBetweener(const std::string& path, ControllerOptions op
                         ? std::string("feet held up to the key")
                         : fmt::format("feet let go over the last {:g}", options_.foot_release));
   }
+  if (options_.spread_arrival_error) {
+    name_ += "-spread";
+    notes.push_back("arrival error spread over the segment");
+  }
   for (size_t i = 0; i < notes.size(); ++i) {
     display_name_ += (i == 0 ? " (" : ", ") + notes[i] + (i + 1 == notes.size() ? ")" : "");
   }
@@ -160,6 +164,8 @@ void ModelInBetweener::in_between(const InBetweenBatch& batch, std::vector<InBet
   std::string first_error;
   auto work = [&] {
     InBetweeningController controller(model_, options_);
+    std::vector<GlobalPose> steps;  // one request's output, the target's frame last
+    std::vector<std::vector<float>> contacts;
     for (size_t i = next++; i < batch.requests.size(); i = next++) {
       const InBetweenRequest& request = batch.requests[i];
       std::string error;
@@ -195,18 +201,26 @@ void ModelInBetweener::in_between(const InBetweenBatch& batch, std::vector<InBet
         std::fill(key.velocities.begin(), key.velocities.end(), Vec3::Zero());
         ok = controller.set_target(key, request.length + 1, {}, &error);
       }
-      if (!ok) {
+      if (ok) {
+        steps.resize(static_cast<size_t>(request.length + 1));
+        contacts.resize(steps.size());
+      } else {
         const std::lock_guard<std::mutex> lock(error_mutex);
         if (first_error.empty()) first_error = error;
         continue;
       }
+      for (int f = 0; f <= request.length; ++f) {
+        controller.step();
+        steps[static_cast<size_t>(f)] = controller.pose();
+        const std::span<const float> held = controller.held_contacts();
+        contacts[static_cast<size_t>(f)].assign(held.begin(), held.end());
+      }
+      controller.spread_arrival_error(steps, contacts);
       std::vector<Pose>& poses = (*out)[i].poses;
       poses.reserve(static_cast<size_t>(request.length));
       const Pose* previous = &request.context.back();
-      for (int f = 0; f <= request.length; ++f) {
-        controller.step();
-        if (f == request.length) break;
-        Pose pose = controller.clip_pose(controller.pose());
+      for (int f = 0; f < request.length; ++f) {
+        Pose pose = controller.clip_pose(steps[static_cast<size_t>(f)]);
         for (size_t j = 0; j < pose.rotations.size(); ++j) {
           // L2Q compares quaternions as they are: keep each one in the hemisphere of the frame
           // before (the context's, to begin with), as the motion itself does.

@@ -11,6 +11,7 @@
 #include "mib/core/output_decoder.h"
 #include "mib/core/posture_residual.h"
 #include "mib/core/rotation.h"
+#include "mib/runtime/arrival_spread.h"
 
 namespace mib {
 namespace {
@@ -829,7 +830,7 @@ void InBetweeningController::compose_output(const GlobalPose& base) {
     constrain(smoothstep(1.0 - left / window), &output_pose_);
     return;
   }
-  const double window = options_.blend_in * duration;
+  const double window = options_.spread_arrival_error ? 0.0 : options_.blend_in * duration;
   const double left = target_frame_ - frame_;
   if (window <= 0.0 || left >= window || left <= 0.0) {
     std::fill(foot_blend_.begin(), foot_blend_.end(), 0.0);
@@ -848,12 +849,29 @@ void InBetweeningController::compose_output(const GlobalPose& base) {
   const std::span<const float> contacts = series_.contacts(series_.pivot());
   for (int i = 0; i < feet_.num_feet(); ++i) {
     double& progress = foot_blend_[static_cast<size_t>(i)];
-    const double c = std::clamp(
-        static_cast<double>(contacts[static_cast<size_t>(feet_.foot_sensor(i))]), 0.0, 1.0);
-    progress += (1.0 - c) * (t - progress);
-    progress = std::max(progress, std::max(0.0, 2.0 * t - 1.0));
+    progress =
+        foot_blend_progress(progress, contacts[static_cast<size_t>(feet_.foot_sensor(i))], t);
     feet_.blend_foot(i, base, key_.pose, progress, &output_pose_);
   }
+}
+
+bool InBetweeningController::spread_arrival_error(std::span<GlobalPose> frames,
+                                                  std::span<const std::vector<float>> contacts) {
+  const size_t steps = static_cast<size_t>(target_frame_ - segment_start_);
+  if (frames.size() != steps || contacts.size() != steps) return false;
+  if (!options_.spread_arrival_error || key_.partial || frame_ != target_frame_) return true;
+  ArrivalSpreadSetup setup;
+  setup.skeleton = &skeleton_;
+  setup.assembler = &assembler_;
+  setup.root_bone = model_->bone_joints[0];
+  const bool foot_ik = options_.foot_ik && feet_.num_feet() > 0;
+  if (foot_ik && options_.blend_feet_in_air) setup.feet = &feet_;
+  setup.foot_release = options_.foot_release;
+  setup.frame_rate = fps();
+  ::mib::spread_arrival_error(setup, arrival_pose_, key_.pose, contacts, frames);
+  // The next segment eases out of the motion as it is shown: the corrected frame before the key.
+  if (frames.size() >= 2) earlier_output_ = frames[frames.size() - 2];
+  return true;
 }
 
 }  // namespace mib

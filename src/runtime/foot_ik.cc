@@ -265,17 +265,31 @@ void FootLocker::apply(std::span<const float> contacts, GlobalPose* pose,
   }
 }
 
+double foot_blend_progress(double progress, double contact, double t) {
+  const double c = std::clamp(contact, 0.0, 1.0);
+  progress += (1.0 - c) * (t - progress);
+  return std::max(progress, std::max(0.0, 2.0 * t - 1.0));
+}
+
 void FootLocker::blend_foot(int foot, const GlobalPose& from, const GlobalPose& to, double weight,
                             GlobalPose* pose) const {
+  shift_foot(foot, from, from, to, weight, weight, pose);
+}
+
+void FootLocker::shift_foot(int foot, const GlobalPose& base, const GlobalPose& from,
+                            const GlobalPose& to, double weight, double across,
+                            GlobalPose* pose) const {
   const Foot& f = feet_[static_cast<size_t>(foot)];
-  const Vec3 start = sensor_position(from, foot);
-  const Vec3 target = start + weight * (sensor_position(to, foot) - start);
+  const Vec3 move = sensor_position(to, foot) - sensor_position(from, foot);
   for (const int joint : f.chain) {
     const size_t j = static_cast<size_t>(joint);
-    pose->rotations[j] = from.rotations[j].slerp(weight, to.rotations[j]).normalized();
+    const Quat turn = (to.rotations[j] * from.rotations[j].conjugate()).normalized();
+    pose->rotations[j] =
+        (Quat::Identity().slerp(weight, turn).normalized() * base.rotations[j]).normalized();
   }
   assembler_->update_descendants(f.joint, pose);
-  solve(f, target, pose);
+  const Vec3 shift(across * move.x(), weight * move.y(), across * move.z());
+  solve(f, sensor_position(base, foot) + shift, pose);
 }
 
 void FootLocker::solve(const Foot& foot, const Vec3& sensor_target, GlobalPose* pose) const {

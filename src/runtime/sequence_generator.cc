@@ -39,9 +39,19 @@ bool generate_sequence(InBetweeningController* controller, const MotionSequence&
       out->failed_key = static_cast<int>(k);
       return false;
     }
+    const size_t segment_start = out->frames.size();
     while (controller->has_target()) {
       controller->step();
       record();
+    }
+    // Segment at a time: the arrival error is spread over the segment just generated.
+    const std::span<GlobalPose> segment(out->frames.begin() + segment_start, out->frames.end());
+    const std::span<const std::vector<float>> held(out->contacts.begin() + segment_start,
+                                                   out->contacts.end());
+    if (!controller->spread_arrival_error(segment, held)) {
+      *error = "key " + std::to_string(k + 1) + ": the segment's frames were not all recorded";
+      out->failed_key = static_cast<int>(k);
+      return false;
     }
     out->reach.push_back(controller->last_reach_error());
   }

@@ -122,12 +122,20 @@ mib_add_cli_test(eval_without_both_at_once EXIT 0
        --test "$MIB_SOURCE_DIR/examples/run_normal.bvh"
        --model "$MIB_SOURCE_DIR/models/bandai-namco.mib" --without toe-floor+feet-blend
        --threads 1)
+# Each model also with the arrival error spread over the segment.
+mib_add_cli_test(eval_compare_arrival_spread EXIT 0
+  OUTPUT "^  model bandai-namco \\(arrival error spread over the segment\\) +[0-9.]+$"
+  ARGS eval -q --protocol long --profile "$MIB_SOURCE_DIR/profiles/bandai-namco.json" --lengths 30
+       --train "$MIB_SOURCE_DIR/examples/walk_normal.bvh"
+       --test "$MIB_SOURCE_DIR/examples/run_normal.bvh"
+       --model "$MIB_SOURCE_DIR/models/bandai-namco.mib" --compare-arrival-spread
+       --threads 1)
 mib_add_cli_test(eval_without_unknown_feature EXIT 1
   OUTPUT "--without: toe-plant: expected toe-floor, feet-blend, foot-release, or several joined by \\+"
   ARGS eval --train ${walker} --test ${walker} --model "$MIB_SOURCE_DIR/models/bandai-namco.mib"
        --without toe-plant)
 mib_add_cli_test(eval_variants_need_a_model EXIT 1
-  OUTPUT "--trajectory-control, --ground-truth-path, --compare-bidirectional, --without, --foot-ik, --inertialization and --touchdown-speed need --model"
+  OUTPUT "--trajectory-control, --ground-truth-path, --compare-bidirectional, --compare-arrival-spread, --without, --foot-ik, --inertialization and --touchdown-speed need --model"
   ARGS eval --train ${walker} --test ${walker} --baseline interp --ground-truth-path)
 mib_add_cli_test(eval_tau_out_of_range EXIT 1
   OUTPUT "--trajectory-control 2: expected values in \\[0, 1\\]"

@@ -23,6 +23,8 @@ mib_add_cli_test(generate_mirrored_key EXIT 0 OUTPUT "wrote gen_mirror\\.bvh"
        --to ${examples}/walk_normal.bvh:50:mirror --frames 30 -o gen_mirror.bvh --no-foot-ik)
 mib_add_cli_test(generate_plant_toes EXIT 0 OUTPUT "wrote gen_toes\\.bvh"
   ARGS generate --model ${model} --keys ${examples}/keys.json -o gen_toes.bvh --plant-toes)
+mib_add_cli_test(generate_spread_arrival EXIT 0 OUTPUT "wrote gen_spread\\.bvh"
+  ARGS generate --model ${model} --keys ${examples}/keys.json -o gen_spread.bvh --spread-arrival)
 mib_add_cli_test(generate_plant_toes_without_foot_ik EXIT 1 OUTPUT "--no-foot-ik excludes --plant-toes"
   ARGS generate --model ${model} --keys ${examples}/keys.json -o gen_toes_bad.bvh --plant-toes
        --no-foot-ik)

@@ -206,6 +206,8 @@ class Lafan1Transitions : public ::testing::Test {
         const Pose* key = &clip.frames[static_cast<size_t>(start + kContext + kLength)];
         batches_[c].requests.push_back(
             {frames.subspan(static_cast<size_t>(start), kContext), key, kLength, {}});
+        truths_.push_back(frames.subspan(static_cast<size_t>(start + kContext), kLength));
+        keys_.push_back(key);
         double floor = lowest_tip(*key);
         for (int f = start; f < start + kContext; ++f) {
           floor = std::min(floor, lowest_tip(frames[f]));
@@ -273,6 +275,8 @@ class Lafan1Transitions : public ::testing::Test {
   std::vector<FootPoint> feet_;
   std::vector<InBetweenBatch> batches_;  // one per clip
   std::vector<double> floors_;
+  std::vector<std::span<const Pose>> truths_;  // each window's ground truth, as floors_
+  std::vector<const Pose*> keys_;              // and its key
 };
 
 // The LaFAN1 network sinks its toe tips into the floor (RESULTS.md section 0k); with the floor
@@ -308,12 +312,79 @@ TEST_F(Lafan1Transitions, PlantedFeetWaitToBeBlendedIntoTheKey) {
   EXPECT_LT(in_air, 0.8 * at_once);
 }
 
-TEST(ModelInBetweener, NamesTheVariantsWithoutTheFloorOrTheFeetBlend) {
+// Spread over the segment (mib eval --compare-arrival-spread), the arrival error no longer
+// pops in over the last tenth: the joints move into the key at about their speed before it, and
+// the motion is closer to the truth (mean joint distance over every transition frame).
+TEST_F(Lafan1Transitions, TheArrivalErrorSpreadOverTheSegmentMovesSmoothlyIntoTheKey) {
+  const Skeleton& skeleton = clips_.at(0).clip.skeleton;
+  auto distance = [&](const Pose& a, const Pose& b) {
+    const GlobalPose ga = forward_kinematics(skeleton, a);
+    const GlobalPose gb = forward_kinematics(skeleton, b);
+    double sum = 0.0;
+    for (size_t j = 0; j < ga.positions.size(); ++j)
+      sum += (ga.positions[j] - gb.positions[j]).norm();
+    return sum / static_cast<double>(ga.positions.size());
+  };
+  struct Measures {
+    double end_speed = 0.0;   // cm per frame over the last tenth and the step onto the key
+    double before_end = 0.0;  // cm per frame over the tenth before that
+    double error = 0.0;       // cm from the truth
+  };
+  auto measure = [&](const ControllerOptions& options) {
+    const std::vector<InBetweenAnswer> answers = run(options);
+    Measures m;
+    size_t windows = 0;
+    for (size_t w = 0; w < answers.size(); ++w) {
+      std::vector<Pose> poses = answers[w].poses;
+      EXPECT_EQ(poses.size(), static_cast<size_t>(kLength));
+      if (poses.size() != static_cast<size_t>(kLength)) continue;
+      for (int f = 0; f < kLength; ++f) {
+        m.error +=
+            distance(poses[static_cast<size_t>(f)], truths_[w][static_cast<size_t>(f)]) / kLength;
+      }
+      poses.push_back(*keys_[w]);
+      for (int f = kLength - kBlend; f <= kLength; ++f) {
+        m.end_speed += distance(poses[static_cast<size_t>(f)], poses[static_cast<size_t>(f - 1)]) /
+                       (kBlend + 1);
+      }
+      for (int f = kLength - 2 * kBlend; f < kLength - kBlend; ++f) {
+        m.before_end +=
+            distance(poses[static_cast<size_t>(f)], poses[static_cast<size_t>(f - 1)]) / kBlend;
+      }
+      ++windows;
+    }
+    m.end_speed /= static_cast<double>(windows);
+    m.before_end /= static_cast<double>(windows);
+    m.error /= static_cast<double>(windows);
+    return m;
+  };
   ControllerOptions options;
+  options.spread_arrival_error = true;
+  const Measures spread = measure(options);
+  const Measures blended = measure(ControllerOptions{});
+  std::printf(
+      "into the key: %.2f cm/frame blended (%.2f before), %.2f spread (%.2f before); "
+      "from the truth %.2f cm blended, %.2f spread\n",
+      blended.end_speed, blended.before_end, spread.end_speed, spread.before_end, blended.error,
+      spread.error);
+  EXPECT_LT(spread.end_speed, 0.85 * blended.end_speed);
+  EXPECT_LT(spread.end_speed, 1.4 * spread.before_end);
+  EXPECT_LT(spread.error, blended.error);
+}
+
+TEST(ModelInBetweener, NamesTheVariantsWithoutTheFloorTheFeetBlendOrTheSpread) {
+  ControllerOptions options;
+  EXPECT_EQ(ModelInBetweener(kModel, options, 1).name(), "bandai-namco");
   options.keep_toes_above_floor = false;
   EXPECT_EQ(ModelInBetweener(kModel, options, 1).name(), "bandai-namco-no-toe-floor");
   options.blend_feet_in_air = false;
   EXPECT_EQ(ModelInBetweener(kModel, options, 1).name(), "bandai-namco-no-toe-floor-no-feet-blend");
+  options = ControllerOptions{};
+  options.spread_arrival_error = true;
+  const ModelInBetweener spread(kModel, options, 1);
+  EXPECT_EQ(spread.name(), "bandai-namco-spread");
+  EXPECT_EQ(spread.display_name(), "model bandai-namco (arrival error spread over the segment)");
+  EXPECT_FALSE(ModelInBetweener(kModel).options().spread_arrival_error);
 }
 
 TEST(ModelInBetweener, RefusesAnotherSkeleton) {

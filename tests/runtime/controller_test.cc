@@ -544,5 +544,54 @@ TEST(SequenceGenerator, RunsEverySegmentAndChecksKeyOrder) {
   EXPECT_FALSE(generate_sequence(&controller, f.sequence, 30, {}, &out, &error));
 }
 
+// Spreading each key's arrival error over its segment (segment at a time): the keys are still
+// met on their frames, the network's motion up to the first key (and so its reach) is the same,
+// and only the output frames before it differ, growing toward the key. The next segment eases
+// out of the corrected frames, so it differs from there on.
+TEST(SequenceGenerator, SpreadsEachKeysArrivalErrorOverItsSegment) {
+  const Fixture f;
+  std::vector<SequenceKey> keys(2);
+  const int frames[2] = {20, 45};
+  for (int k = 0; k < 2; ++k) {
+    keys[static_cast<size_t>(k)].pose =
+        key_pose_at_frame(f.sequence, f.model.bone_joints, 60 + 20 * k);
+    keys[static_cast<size_t>(k)].frame = frames[k];
+  }
+  auto generate = [&](bool spread) {
+    ControllerOptions options;
+    options.spread_arrival_error = spread;
+    InBetweeningController controller(f.model, options);
+    GeneratedSequence out;
+    std::string error;
+    EXPECT_TRUE(generate_sequence(&controller, f.sequence, 30, keys, &out, &error)) << error;
+    return out;
+  };
+  const GeneratedSequence blended = generate(false);
+  const GeneratedSequence spread = generate(true);
+  ASSERT_EQ(spread.frames.size(), blended.frames.size());
+  ASSERT_EQ(spread.reach.size(), 2u);
+  const size_t hips = static_cast<size_t>(f.model.bone_joints[0]);
+  EXPECT_EQ(spread.reach[0].position_m, blended.reach[0].position_m);
+  for (size_t k = 0; k < keys.size(); ++k) {
+    const GlobalPose& pose = spread.frames[static_cast<size_t>(keys[k].frame)];
+    EXPECT_EQ(pose.positions[hips], keys[k].pose.pose.positions[hips]);
+  }
+  // Within the first segment the two differ, growing toward the key, never by more than the
+  // hips' arrival error on it (plus what the blend moved them in its last tenth).
+  const double arrival_m = (blended.frames[static_cast<size_t>(frames[0] - 1)].positions[hips] -
+                            keys[0].pose.pose.positions[hips])
+                               .norm();
+  double early = 0.0, late = 0.0;
+  for (int frame = 1; frame < frames[0]; ++frame) {
+    const double d = (spread.frames[static_cast<size_t>(frame)].positions[hips] -
+                      blended.frames[static_cast<size_t>(frame)].positions[hips])
+                         .norm();
+    EXPECT_LT(d, 2.0 * arrival_m + 0.05) << frame;
+    (frame < frames[0] / 2 ? early : late) += d;
+  }
+  EXPECT_GT(late, early);
+  EXPECT_GT(late, 0.0);
+}
+
 }  // namespace
 }  // namespace mib

@@ -10,6 +10,7 @@
 #include "core/feature_test_support.h"
 #include "core/test_clips.h"
 #include "mib/core/character_state.h"
+#include "runtime/foot_test_support.h"
 
 namespace mib {
 namespace {
@@ -49,21 +50,6 @@ TEST(TwoBoneIk, UnreachableTargetsStretchTheLegWithoutFlipping) {
   EXPECT_LT(reached.y(), 0.1);
   EXPECT_GT((reached - hip).norm(), 0.99 * ((knee - hip).norm() + (foot - knee).norm()));
 }
-
-struct LockFixture {
-  LockFixture() : skeleton(test::make_biped()) {
-    for (int j = 0; j < skeleton.num_joints(); ++j) skeleton.mutable_joint(j).offset *= 0.01;
-    for (int j = 0; j < skeleton.num_joints(); ++j) {
-      if (skeleton.joint(j).end_site) *skeleton.mutable_joint(j).end_site *= 0.01;
-    }
-    std::string error;
-    EXPECT_TRUE(resolve_contact_sensors(test::biped_feature_profile(), skeleton, &sensors, &error));
-    assembler = PoseAssembler(skeleton, feature_bones(skeleton, 0));
-  }
-  Skeleton skeleton;
-  std::vector<ContactSensor> sensors;
-  PoseAssembler assembler;
-};
 
 TEST(FootLocker, FindsTheFeetAndLocksThemWhileInContact) {
   LockFixture f;
@@ -212,21 +198,6 @@ TEST(FootLocker, DragsALockThePredictionWalksAwayFromAtTheLimitWithoutAJump) {
 }
 
 // The fixture's standing pose with bent knees (the body at `forward` along +Z, `height` up).
-GlobalPose bent_knees_pose(const LockFixture& f, double forward, double height = 0.80,
-                           double left_foot_yaw = 0.0) {
-  Pose local = rest_pose(f.skeleton);
-  local.translations[0] = Vec3(0.0, height, forward);
-  for (const char* side : {"Left", "Right"}) {
-    local.rotations[static_cast<size_t>(f.skeleton.find(std::string(side) + "UpLeg"))] =
-        quat_from_axis_angle(2, -0.3);
-    local.rotations[static_cast<size_t>(f.skeleton.find(std::string(side) + "Leg"))] =
-        quat_from_axis_angle(2, 0.6);
-  }
-  local.rotations[static_cast<size_t>(f.skeleton.find("LeftFoot"))] =
-      quat_from_axis_angle(1, left_foot_yaw);
-  return forward_kinematics(f.skeleton, local);
-}
-
 TEST(FootLocker, AContactTakesHoldOnlyOfAFootTheNetworkHasBroughtToRest) {
   LockFixture f;
   FootLocker locker(f.skeleton, test::biped_feature_profile(), f.sensors, &f.assembler);

@@ -52,6 +52,7 @@ struct EvalCommandOptions {
   std::vector<double> trajectory_control;
   bool ground_truth_path = false;
   bool compare_bidirectional = false;
+  bool compare_arrival_spread = false;
   std::vector<std::string> without;     // run-time features also switched off, one at a time
   std::vector<std::string> foot_ik;     // foot IK modes (model_in_betweener.h); empty: the default
   std::vector<double> inertialization;  // seconds (ControllerOptions); empty: the default
@@ -110,7 +111,8 @@ void switch_off(const std::string& value, ControllerOptions* options) {
 
 // Every variant of the models the options ask for: one per tau, foot IK mode, inertialization
 // and touchdown speed (each, without the option, the default), each also ego-centric only with
-// --compare-bidirectional, and once without each feature --without names.
+// --compare-bidirectional, and once without each feature --without names; all of them also
+// with the arrival error spread over the segment with --compare-arrival-spread.
 std::vector<ControllerOptions> model_variants(const EvalCommandOptions& options) {
   std::vector<double> taus = options.trajectory_control;
   if (taus.empty()) taus.push_back(ControllerOptions{}.trajectory_control);
@@ -151,6 +153,15 @@ std::vector<ControllerOptions> model_variants(const EvalCommandOptions& options)
       }
     }
   }
+  // And each of them again with the arrival error spread over the segment.
+  if (options.compare_arrival_spread) {
+    const size_t blended = variants.size();
+    for (size_t i = 0; i < blended; ++i) {
+      ControllerOptions spread = variants[i];
+      spread.spread_arrival_error = true;
+      variants.push_back(spread);
+    }
+  }
   return variants;
 }
 
@@ -179,6 +190,7 @@ std::string command_line(const EvalCommandOptions& options) {
   text += list("--trajectory-control", options.trajectory_control, "{:g}");
   if (options.ground_truth_path) text += " --ground-truth-path";
   if (options.compare_bidirectional) text += " --compare-bidirectional";
+  if (options.compare_arrival_spread) text += " --compare-arrival-spread";
   text += list("--without", options.without, "{}");
   text += list("--foot-ik", options.foot_ik, "{}");
   text += list("--inertialization", options.inertialization, "{:g}");
@@ -264,13 +276,14 @@ void run_eval(EvalCommandOptions options) {
     owned.push_back(eval::make_baseline(name));
   }
   if (options.models.empty() &&
-      (options.ground_truth_path || options.compare_bidirectional || !options.without.empty() ||
+      (options.ground_truth_path || options.compare_bidirectional ||
+       options.compare_arrival_spread || !options.without.empty() ||
        !options.trajectory_control.empty() || !options.foot_ik.empty() ||
        !options.inertialization.empty() || !options.touchdown_speed.empty())) {
     throw Error(
-        "--trajectory-control, --ground-truth-path, --compare-bidirectional, --without, "
-        "--foot-ik, "
-        "--inertialization and --touchdown-speed need --model");
+        "--trajectory-control, --ground-truth-path, --compare-bidirectional, "
+        "--compare-arrival-spread, --without, --foot-ik, --inertialization and "
+        "--touchdown-speed need --model");
   }
   for (const double speed : options.touchdown_speed) {
     if (!(speed >= 0.0 && speed <= 20.0)) {
@@ -408,6 +421,10 @@ void register_eval_command(CLI::App& app) {
                     "trajectory-control ablation, with --trajectory-control)");
   command->add_flag("--compare-bidirectional", options->compare_bidirectional,
                     "Also run each model with ego-centric predictions only (no goal blend)");
+  command->add_flag("--compare-arrival-spread", options->compare_arrival_spread,
+                    "Also run each model with each key's arrival error spread over its whole "
+                    "segment (mib generate --spread-arrival) instead of blended in over the "
+                    "last tenth");
   command
       ->add_option("--without", options->without,
                    "Models: also run each model once without each of these run-time features "

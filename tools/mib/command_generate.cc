@@ -44,6 +44,7 @@ struct GenerateOptions {
   bool no_foot_ik = false;
   bool plant_toes = false;
   bool no_bidirectional = false;
+  bool spread_arrival = false;
   double trajectory_control = -1.0;
   bool quiet = false;
 };
@@ -120,6 +121,7 @@ void run_generate(const GenerateOptions& o) {
   options.foot_ik = !o.no_foot_ik;
   options.plant_toes = o.plant_toes;
   options.bidirectional = !o.no_bidirectional;
+  options.spread_arrival_error = o.spread_arrival;
   if (o.trajectory_control >= 0.0) options.trajectory_control = o.trajectory_control;
 
   ClipFrameCache clips(model);
@@ -205,6 +207,10 @@ void register_generate_command(CLI::App& app) {
       ->excludes("--no-foot-ik");
   command->add_flag("--no-bidirectional", options->no_bidirectional,
                     "Ego-centric predictions only (the paper's ablation)");
+  command->add_flag("--spread-arrival", options->spread_arrival,
+                    "Spread the network's error on arriving at each key over the key's whole "
+                    "segment instead of blending into the key over its last tenth (closer to "
+                    "the motion capture; planted feet may slide where the error is large)");
   command->add_option("--trajectory-control", options->trajectory_control,
                       "How strongly a path replaces the predicted trajectory, 0..1");
   command->add_flag("-q,--quiet", options->quiet, "Print only the summary line");

@@ -23,6 +23,11 @@ struct KeysGenerationOptions {
   // false): less sliding, the legs a little off the network's motion.
   bool plant_toes = false;
   bool bidirectional = true;
+  // Spread each key's arrival error over its segment (ControllerOptions::spread_arrival_error)
+  // instead of blending the output into the key over the segment's last tenth, as a streaming
+  // runtime does: closer to the ground truth, but a planted foot the body's correction moves out
+  // of reach of its leg is dragged (RESULTS.md section 0l).
+  bool spread_arrival_error = false;
   std::optional<double> trajectory_control;  // tau in [0, 1]; replaces the keys file's
   // How messages name the start and the keys; empty: "<keys file>: start" and
   // "<keys file>: keys[k]" (without the file when the plan has no path).

@@ -57,6 +57,7 @@ class ModelInBetweener : public InBetweener {
   void in_between(const InBetweenBatch& batch, std::vector<InBetweenAnswer>* out) override;
 
   const RuntimeModel& model() const { return model_; }
+  const ControllerOptions& options() const { return options_; }
   // Over every call so far: the frames stepped, and those on which the model diverged and the
   // runtime replaced its output (InBetweeningController::diverged_frames()).
   long long frames_stepped() const { return frames_stepped_; }

@@ -139,6 +139,13 @@ struct ControllerOptions {
   bool keep_toes_above_floor = true;
   bool restore_bone_lengths = true;
   double blend_in = 0.1;  // output blends into the key over this part of a segment
+  // For a caller that generates a whole segment before showing it (generate_sequence: mib
+  // generate --spread-arrival, mib eval --compare-arrival-spread):
+  // the output is not blended into a full key (blend_in); the caller instead corrects the
+  // segment's frames with spread_arrival_error() once the key is reached, the difference between
+  // the key and the pose arrived at growing in over the whole segment (arrival_spread.h). Off for
+  // a streaming caller, whose output must reach the key as it goes.
+  bool spread_arrival_error = false;
   // With foot IK, a foot the network has in contact is not blended toward the key's while it
   // stays in contact, and catches up while it is in the air; from halfway through the blend a
   // foot still planted is moved on, so that it reaches the key's by the key's frame.
@@ -220,6 +227,15 @@ class InBetweeningController {
 
   // Advances one frame toward the target; does nothing without a target with frames left.
   void step();
+
+  // With options.spread_arrival_error, on the frame a full key was reached: corrects `frames`, the
+  // output poses of the segment's steps (the last one the key's frame), with `contacts` the
+  // held_contacts() of each, toward the key (arrival_spread.h). Does nothing otherwise (a partial
+  // key is constrained as it goes, with effector_blend_in). False when the sizes are not the
+  // segment's.
+  bool spread_arrival_error(std::span<GlobalPose> frames,
+                            std::span<const std::vector<float>> contacts);
+  const ControllerOptions& options() const { return options_; }
 
   // step() in two halves, for running many characters' networks together (a batch): begin_step()
   // advances the trajectory and encodes the network input (false, doing nothing, without a

@@ -100,6 +100,12 @@ class FootLocker {
   // `weight` of the way from where it is on `from` to where it is on `to`.
   void blend_foot(int foot, const GlobalPose& from, const GlobalPose& to, double weight,
                   GlobalPose* pose) const;
+  // Moves `foot` of `pose` to where it is on `base`, shifted by `weight` of its move from `from`
+  // to `to` (its world rotations and those below it turned by that part of their turn, the leg
+  // solved to the place), horizontally by `across` of it instead. blend_foot is shift_foot with
+  // `base` = `from` and `across` = `weight`.
+  void shift_foot(int foot, const GlobalPose& base, const GlobalPose& from, const GlobalPose& to,
+                  double weight, double across, GlobalPose* pose) const;
 
   // Where the sensor of `foot` is on `pose`.
   Vec3 sensor_position(const GlobalPose& pose, int foot) const;
@@ -166,6 +172,12 @@ class FootLocker {
   bool biped_ = true;  // hips-and-shoulders facing: feet whose rotation can be held
   double hip_drop_ = 0.0;
 };
+
+// How far a foot being blended into a keyframe has come, from `progress` (its share so far) as
+// the blend's weight reaches `t` in [0, 1], the foot's contact `contact` this frame: a foot in
+// contact keeps its place and one in the air catches up; from halfway a still-planted foot is
+// moved on (at least 2t - 1), so that it arrives with the blend.
+double foot_blend_progress(double progress, double contact, double t);
 
 // Two-bone inverse kinematics: turns `hip` and `knee` (world rotations, in place) so that the
 // joint below the knee moves from `foot` to `target` (clamped to the reachable range); returns
