@@ -22,7 +22,7 @@
 // air catches up, a planted one waits until halfway). Their height and rotation are corrected
 // over that last part alone. On LaFAN1's validation subject this was both more accurate and
 // cleaner than letting the feet take up their share with the body all along (which slid
-// planted feet: foot skate at 60 frames 1.53 cm/frame against 1.36) or sharing it out over each
+// planted feet: foot skate at 60 frames 1.53 cm/frame against 1.34) or sharing it out over each
 // foot's frames in the air (which sank free feet toward a key whose feet stand lower): RESULTS.md
 // section 0l. Where the correction is large (the authoring example's keys, reached 25-31 cm and
 // 30 degrees off), a planted foot can still fall out of reach of its leg as the body moves on,
