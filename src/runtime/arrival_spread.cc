@@ -3,12 +3,13 @@
 #include <algorithm>
 #include <cmath>
 
+#include "mib/core/easing.h"
+
 namespace mib {
 namespace {
 
-double smoothstep(double x) {
-  x = std::clamp(x, 0.0, 1.0);
-  return x * x * (3.0 - 2.0 * x);
+Quat fraction_of(const Quat& rotation, double weight) {
+  return Quat::Identity().slerp(weight, rotation).normalized();
 }
 
 }  // namespace
@@ -17,14 +18,6 @@ double spread_weight(double x) {
   const double s = smoothstep(x);
   return s * s;
 }
-
-namespace {
-
-Quat fraction_of(const Quat& rotation, double weight) {
-  return Quat::Identity().slerp(weight, rotation).normalized();
-}
-
-}  // namespace
 
 void spread_arrival_error(const ArrivalSpreadSetup& setup, const GlobalPose& arrival,
                           const GlobalPose& key, std::span<const std::vector<float>> contacts,

@@ -7,6 +7,7 @@
 
 #include "mib/core/character_root.h"
 #include "mib/core/clip_ops.h"
+#include "mib/core/easing.h"
 #include "mib/core/input_encoder.h"
 #include "mib/core/output_decoder.h"
 #include "mib/core/posture_residual.h"
@@ -34,11 +35,6 @@ Vec3 slerp_direction(const Vec3& a, const Vec3& b, double t) {
 Quat yaw_rotation(const Vec3& direction, const Quat& fallback) {
   if (direction.x() * direction.x() + direction.z() * direction.z() < 1e-12) return fallback;
   return quat_from_yaw(std::atan2(direction.x(), direction.z()));
-}
-
-double smoothstep(double x) {
-  const double t = std::clamp(x, 0.0, 1.0);
-  return t * t * (3.0 - 2.0 * t);
 }
 
 constexpr double kHighestFloor = 0.1;  // metres above the ground plane

@@ -139,12 +139,12 @@ struct ControllerOptions {
   bool keep_toes_above_floor = true;
   bool restore_bone_lengths = true;
   double blend_in = 0.1;  // output blends into the key over this part of a segment
-  // For a caller that generates a whole segment before showing it (generate_sequence: mib
-  // generate --spread-arrival, mib eval --compare-arrival-spread):
-  // the output is not blended into a full key (blend_in); the caller instead corrects the
-  // segment's frames with spread_arrival_error() once the key is reached, the difference between
-  // the key and the pose arrived at growing in over the whole segment (arrival_spread.h). Off for
-  // a streaming caller, whose output must reach the key as it goes.
+  // For a caller that generates a whole segment before showing it (generate_sequence, as mib
+  // generate --spread-arrival and mib eval --compare-arrival-spread run it): the output is not
+  // blended into a full key (blend_in); the caller instead corrects the segment's frames with
+  // spread_arrival_error() once the key is reached, the difference between the key and the pose
+  // arrived at growing in over the whole segment (arrival_spread.h). Off for a streaming caller,
+  // whose output must reach the key as it goes.
   bool spread_arrival_error = false;
   // With foot IK, a foot the network has in contact is not blended toward the key's while it
   // stays in contact, and catches up while it is in the air; from halfway through the blend a
@@ -235,7 +235,6 @@ class InBetweeningController {
   // segment's.
   bool spread_arrival_error(std::span<GlobalPose> frames,
                             std::span<const std::vector<float>> contacts);
-  const ControllerOptions& options() const { return options_; }
 
   // step() in two halves, for running many characters' networks together (a batch): begin_step()
   // advances the trajectory and encodes the network input (false, doing nothing, without a
