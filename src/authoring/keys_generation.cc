@@ -198,6 +198,7 @@ KeysGeneration generate_from_keys(const RuntimeModel& model, const KeysFile& pla
   }
   controller_options.bidirectional = options.bidirectional;
   controller_options.spread_arrival_error = options.spread_arrival_error;
+  controller_options.plant_feet_over_segment = options.plant_feet_over_segment;
   if (plan.trajectory_control) controller_options.trajectory_control = *plan.trajectory_control;
   if (options.trajectory_control)
     controller_options.trajectory_control = *options.trajectory_control;

@@ -143,6 +143,10 @@ ModelInBetweener::ModelInBetweener(const std::string& path, ControllerOptions op
                         ? std::string("feet held up to the key")
                         : fmt::format("feet let go over the last {:g}", options_.foot_release));
   }
+  if (!options_.plant_feet_over_segment && options_.foot_ik) {
+    name_ += "-no-plants";
+    notes.push_back("feet not planted over each segment");
+  }
   if (options_.spread_arrival_error) {
     name_ += "-spread";
     notes.push_back("arrival error spread over the segment");
@@ -215,7 +219,7 @@ void ModelInBetweener::in_between(const InBetweenBatch& batch, std::vector<InBet
         const std::span<const float> held = controller.held_contacts();
         contacts[static_cast<size_t>(f)].assign(held.begin(), held.end());
       }
-      controller.spread_arrival_error(steps, contacts);
+      controller.finish_segment(steps, contacts);
       std::vector<Pose>& poses = (*out)[i].poses;
       poses.reserve(static_cast<size_t>(request.length));
       const Pose* previous = &request.context.back();

@@ -13,6 +13,7 @@
 #include "mib/core/posture_residual.h"
 #include "mib/core/rotation.h"
 #include "mib/runtime/arrival_spread.h"
+#include "mib/runtime/segment_foot_plants.h"
 
 namespace mib {
 namespace {
@@ -400,6 +401,7 @@ bool InBetweeningController::set_target(const KeyPose& key, int frames,
   choose_released_feet();
   choose_toe_floor(true);
   segment_start_ = frame_;
+  segment_start_pose_ = output_pose_;
   target_frame_ = frame_ + frames;
   // The automatic path: from where the character is and how it moves to the key's root. A key
   // without velocities (unknown) is passed at the segment's average velocity.
@@ -851,22 +853,34 @@ void InBetweeningController::compose_output(const GlobalPose& base) {
   }
 }
 
-bool InBetweeningController::spread_arrival_error(std::span<GlobalPose> frames,
-                                                  std::span<const std::vector<float>> contacts) {
+bool InBetweeningController::finish_segment(std::span<GlobalPose> frames,
+                                            std::span<const std::vector<float>> contacts) {
   const size_t steps = static_cast<size_t>(target_frame_ - segment_start_);
   if (frames.size() != steps || contacts.size() != steps) return false;
-  if (!options_.spread_arrival_error || key_.partial || frame_ != target_frame_) return true;
-  ArrivalSpreadSetup setup;
-  setup.skeleton = &skeleton_;
-  setup.assembler = &assembler_;
-  setup.root_bone = model_->bone_joints[0];
+  if (frame_ != target_frame_) return true;
   const bool foot_ik = options_.foot_ik && feet_.num_feet() > 0;
-  if (foot_ik && options_.blend_feet_in_air) setup.feet = &feet_;
-  setup.foot_release = options_.foot_release;
-  setup.frame_rate = fps();
-  ::mib::spread_arrival_error(setup, arrival_pose_, key_.pose, contacts, frames);
+  bool changed = false;
+  if (options_.spread_arrival_error && !key_.partial) {
+    ArrivalSpreadSetup setup;
+    setup.skeleton = &skeleton_;
+    setup.assembler = &assembler_;
+    setup.root_bone = model_->bone_joints[0];
+    if (foot_ik && options_.blend_feet_in_air) setup.feet = &feet_;
+    setup.foot_release = options_.foot_release;
+    setup.frame_rate = fps();
+    ::mib::spread_arrival_error(setup, arrival_pose_, key_.pose, contacts, frames);
+    changed = true;
+  }
+  if (foot_ik && options_.plant_feet_over_segment) {
+    SegmentFootPlantsSetup plants;
+    plants.feet = &feet_;
+    plants.floor = std::isfinite(feet_.toe_floor) ? feet_.toe_floor : feet_.floor_height;
+    plants.plant_height = kToePlantHeight;
+    plant_feet_over_segment(plants, segment_start_pose_, contacts, frames);
+    changed = true;
+  }
   // The next segment eases out of the motion as it is shown: the corrected frame before the key.
-  if (frames.size() >= 2) earlier_output_ = frames[frames.size() - 2];
+  if (changed && frames.size() >= 2) earlier_output_ = frames[frames.size() - 2];
   return true;
 }
 

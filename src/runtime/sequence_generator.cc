@@ -44,11 +44,11 @@ bool generate_sequence(InBetweeningController* controller, const MotionSequence&
       controller->step();
       record();
     }
-    // Segment at a time: the arrival error is spread over the segment just generated.
+    // Segment at a time: the segment just generated is finished (arrival error, foot plants).
     const std::span<GlobalPose> segment(out->frames.begin() + segment_start, out->frames.end());
     const std::span<const std::vector<float>> held(out->contacts.begin() + segment_start,
                                                    out->contacts.end());
-    if (!controller->spread_arrival_error(segment, held)) {
+    if (!controller->finish_segment(segment, held)) {
       *error = "key " + std::to_string(k + 1) + ": the segment's frames were not all recorded";
       out->failed_key = static_cast<int>(k);
       return false;

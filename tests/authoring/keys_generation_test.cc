@@ -223,8 +223,10 @@ TEST(KeysGeneration, KeysWithoutAPoseReachTheirEffectors) {
 // holds it in contact (held contact at least 0.9: the smoothed predicted contact, once the
 // network has brought the foot to rest), leaving out each segment's last 10% (where the feet are
 // let go on purpose, so that the key's feet can be met) and the key frames. Measured (the shipped
-// model, trained with phase jitter in session 8): with foot IK median 0.1 cm/s, 90th percentile 6.5
-// cm/s, mean 2.3 cm/s over 78 frames; without it median 57 cm/s, mean 79 cm/s. (Before feet were
+// model, trained with phase jitter in session 8): with foot IK and the feet planted over each
+// segment (the default) median 0.1 cm/s, 90th percentile 3.3 cm/s, mean 4.2 cm/s over 76 frames
+// (the streaming runtime's locks alone: 0.1, 6.5 and 2.3 cm/s over 78); without foot IK median
+// 57 cm/s, mean 79 cm/s. (Before feet were
 // taken hold of only once at rest, the network's contacts rose while its feet were still landing:
 // 90th percentile 16.1 cm/s, mean 11.5 cm/s over 93 frames, the lock short of the landed foot and
 // soon dragged along at its limit.) The bound stated for foot IK: half the contact frames below 1
@@ -301,16 +303,15 @@ TEST(KeysGeneration, FootIkKeepsFeetInContactFromSliding) {
   EXPECT_GT(without.mean(), 5.0 * with_ik.mean());
 }
 
-// Toe tips planted on the output (KeysGenerationOptions::plant_toes) along examples/keys.json:
-// the mean horizontal speed of each toe tip (the end of the foot's chain) on the generated frames
-// where it stays within 2 cm of the floor the context stood on (its lowest toe tip), where
-// toe planting holds it. Measured (the shipped model): 105 cm/s with the feet locked only, 89 with
-// the toes planted. Not lower, because a tip is let go where holding it would take more than the
-// lock's limit (a foot skimming the floor in a run's swing) or where the feet are let go toward a
-// key.
-double resting_toe_speed(bool plant_toes) {
-  KeysGenerationOptions options;
-  options.plant_toes = plant_toes;
+// Resting toe tips along examples/keys.json: the mean horizontal speed of each toe tip (the end
+// of the foot's chain) on the generated frames where it stays within 2 cm of the floor the
+// context stood on (its lowest toe tip). Measured (the shipped model): with the feet planted over
+// each segment (the default) 11 cm/s; as the streaming runtime holds them, 105 cm/s with the feet
+// locked only and 89 with the toes planted on the output too. The streaming runtime's are not
+// lower because a tip is let go where holding it would take more than the lock's limit (a foot
+// skimming the floor in a run's swing) or where the feet are let go toward a key; a segment's
+// plants know each foot's whole time on the floor and hold it at one place.
+double resting_toe_speed(const KeysGenerationOptions& options) {
   const KeysGeneration out = example_generation(options);
   const Skeleton& skeleton = out.skeleton_metres;
   auto tip = [&](const GlobalPose& pose, int joint) {
@@ -341,12 +342,19 @@ double resting_toe_speed(bool plant_toes) {
   return frames > 0 ? sum / frames : 0.0;
 }
 
-TEST(KeysGeneration, PlantingToesOnTheOutputHoldsRestingToesStill) {
-  const double locked = resting_toe_speed(false);
-  const double planted = resting_toe_speed(true);
-  std::printf("resting toe speed: feet locked %.1f cm/s, toes planted too %.1f cm/s\n",
-              100 * locked, 100 * planted);
-  EXPECT_LT(planted, 0.9 * locked);
+TEST(KeysGeneration, PlantingTheFeetHoldsRestingToesStill) {
+  KeysGenerationOptions streaming;
+  streaming.plant_feet_over_segment = false;
+  const double locked = resting_toe_speed(streaming);
+  streaming.plant_toes = true;
+  const double toes = resting_toe_speed(streaming);
+  const double planted = resting_toe_speed(KeysGenerationOptions{});
+  std::printf(
+      "resting toe speed: feet locked %.1f cm/s, toes planted too %.1f cm/s, feet planted over "
+      "each segment %.1f cm/s\n",
+      100 * locked, 100 * toes, 100 * planted);
+  EXPECT_LT(toes, 0.9 * locked);
+  EXPECT_LT(planted, 0.25 * locked);
 }
 
 std::string plan_error(const std::string& last_key) {

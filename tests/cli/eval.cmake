@@ -131,7 +131,7 @@ mib_add_cli_test(eval_compare_arrival_spread EXIT 0
        --model "$MIB_SOURCE_DIR/models/bandai-namco.mib" --compare-arrival-spread
        --threads 1)
 mib_add_cli_test(eval_without_unknown_feature EXIT 1
-  OUTPUT "--without: toe-plant: expected toe-floor, feet-blend, foot-release, or several joined by \\+"
+  OUTPUT "--without: toe-plant: expected toe-floor, feet-blend, foot-release, segment-plants, or several joined by \\+"
   ARGS eval --train ${walker} --test ${walker} --model "$MIB_SOURCE_DIR/models/bandai-namco.mib"
        --without toe-plant)
 mib_add_cli_test(eval_variants_need_a_model EXIT 1

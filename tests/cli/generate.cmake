@@ -25,6 +25,13 @@ mib_add_cli_test(generate_plant_toes EXIT 0 OUTPUT "wrote gen_toes\\.bvh"
   ARGS generate --model ${model} --keys ${examples}/keys.json -o gen_toes.bvh --plant-toes)
 mib_add_cli_test(generate_spread_arrival EXIT 0 OUTPUT "wrote gen_spread\\.bvh"
   ARGS generate --model ${model} --keys ${examples}/keys.json -o gen_spread.bvh --spread-arrival)
+mib_add_cli_test(generate_no_segment_plants EXIT 0 OUTPUT "wrote gen_no_plants\\.bvh"
+  ARGS generate --model ${model} --keys ${examples}/keys.json -o gen_no_plants.bvh
+       --no-segment-plants)
+mib_add_cli_test(generate_segment_plants_without_foot_ik EXIT 1
+  OUTPUT "--no-foot-ik excludes --no-segment-plants"
+  ARGS generate --model ${model} --keys ${examples}/keys.json -o gen_plants_bad.bvh
+       --no-segment-plants --no-foot-ik)
 mib_add_cli_test(generate_plant_toes_without_foot_ik EXIT 1 OUTPUT "--no-foot-ik excludes --plant-toes"
   ARGS generate --model ${model} --keys ${examples}/keys.json -o gen_toes_bad.bvh --plant-toes
        --no-foot-ik)

@@ -295,16 +295,41 @@ TEST_F(Lafan1Transitions, ToeTipsStayAboveTheFloor) {
   EXPECT_LT(kept, 0.3 * sunk);
 }
 
+// The horizontal movement of the toe tips within 1.5 cm of their floor (as foot skate measures
+// it), in centimetres per frame; NaN for a tip above that.
+double low_tip_sliding(double floor, const Vec3& before, const Vec3& after) {
+  if (after.y() - floor >= 1.5) return std::numeric_limits<double>::quiet_NaN();
+  return std::hypot(after.x() - before.x(), after.z() - before.z());
+}
+
+// Planted over the segment (the default for callers that have the whole segment), the feet near
+// the floor slide far less over the transition than as the streaming runtime locks them
+// (RESULTS.md section 0m: foot skate -47 / -57 / -60 % at 30 / 60 / 120 frames on the whole
+// validation subject).
+TEST_F(Lafan1Transitions, FeetPlantedOverTheSegmentSlideLess) {
+  auto sliding = [&](size_t w, const Vec3& before, const Vec3& after) {
+    return low_tip_sliding(floors_[w], before, after);
+  };
+  ControllerOptions options;
+  const double planted = mean_over_tips(options, 1, kLength - 1, sliding);
+  options.plant_feet_over_segment = false;
+  const double streaming = mean_over_tips(options, 1, kLength - 1, sliding);
+  std::printf("low toe tips: %.3f cm/frame locked frame by frame, %.3f planted over the segment\n",
+              streaming, planted);
+  EXPECT_LT(planted, 0.5 * streaming);
+}
+
 // Blended into the key only while in the air (the default), the feet near the floor move less
-// over the blend than when every joint is blended into the key at once: a planted foot waits.
+// over the blend than when every joint is blended into the key at once: a planted foot waits. (As
+// the streaming runtime runs: without the segment's plants, which hold the feet in both cases.)
 TEST_F(Lafan1Transitions, PlantedFeetWaitToBeBlendedIntoTheKey) {
   // Over the blend's frames (not the step onto the key): the horizontal movement of the tips
   // within 1.5 cm of their floor, in centimetres per frame.
   auto sliding = [&](size_t w, const Vec3& before, const Vec3& after) {
-    if (after.y() - floors_[w] >= 1.5) return std::numeric_limits<double>::quiet_NaN();
-    return std::hypot(after.x() - before.x(), after.z() - before.z());
+    return low_tip_sliding(floors_[w], before, after);
   };
   ControllerOptions options;
+  options.plant_feet_over_segment = false;
   const double in_air = mean_over_tips(options, kLength - kBlend, kLength - 1, sliding);
   options.blend_feet_in_air = false;
   const double at_once = mean_over_tips(options, kLength - kBlend, kLength - 1, sliding);
@@ -372,7 +397,7 @@ TEST_F(Lafan1Transitions, TheArrivalErrorSpreadOverTheSegmentMovesSmoothlyIntoTh
   EXPECT_LT(spread.error, blended.error);
 }
 
-TEST(ModelInBetweener, NamesTheVariantsWithoutTheFloorTheFeetBlendOrTheSpread) {
+TEST(ModelInBetweener, NamesTheVariantsWithoutTheFloorTheFeetBlendThePlantsOrWithTheSpread) {
   ControllerOptions options;
   EXPECT_EQ(ModelInBetweener(kModel, options, 1).name(), "bandai-namco");
   options.keep_toes_above_floor = false;
@@ -385,6 +410,12 @@ TEST(ModelInBetweener, NamesTheVariantsWithoutTheFloorTheFeetBlendOrTheSpread) {
   EXPECT_EQ(spread.name(), "bandai-namco-spread");
   EXPECT_EQ(spread.display_name(), "model bandai-namco (arrival error spread over the segment)");
   EXPECT_FALSE(ModelInBetweener(kModel).options().spread_arrival_error);
+  options = ControllerOptions{};
+  options.plant_feet_over_segment = false;
+  const ModelInBetweener streaming(kModel, options, 1);
+  EXPECT_EQ(streaming.name(), "bandai-namco-no-plants");
+  EXPECT_EQ(streaming.display_name(), "model bandai-namco (feet not planted over each segment)");
+  EXPECT_TRUE(ModelInBetweener(kModel).options().plant_feet_over_segment);
 }
 
 TEST(ModelInBetweener, RefusesAnotherSkeleton) {

@@ -13,15 +13,6 @@
 namespace mib {
 namespace {
 
-void expect_bone_lengths(const Skeleton& skeleton, const GlobalPose& pose, int frame) {
-  for (int j = 1; j < skeleton.num_joints(); ++j) {
-    const size_t p = static_cast<size_t>(skeleton.joint(j).parent);
-    EXPECT_NEAR((pose.positions[static_cast<size_t>(j)] - pose.positions[p]).norm(),
-                skeleton.joint(j).offset.norm(), 1e-9)
-        << skeleton.joint(j).name << " on frame " << frame;
-  }
-}
-
 GlobalPose turned(const LockFixture& f, GlobalPose pose, const char* joint, int axis,
                   double angle) {
   const size_t j = static_cast<size_t>(f.skeleton.find(joint));

@@ -1,5 +1,5 @@
-// The biped of the foot IK tests in metres, its contact sensors and pose assembler, and a pose
-// standing on bent knees.
+// The biped of the foot IK tests in metres, its contact sensors and pose assembler, a pose
+// standing on bent knees, and a check of a pose's bone lengths.
 #ifndef MIB_TESTS_RUNTIME_FOOT_TEST_SUPPORT_H_
 #define MIB_TESTS_RUNTIME_FOOT_TEST_SUPPORT_H_
 
@@ -48,6 +48,16 @@ inline GlobalPose bent_knees_pose(const LockFixture& f, double forward, double h
   local.rotations[static_cast<size_t>(f.skeleton.find("LeftFoot"))] =
       quat_from_axis_angle(1, left_foot_yaw);
   return forward_kinematics(f.skeleton, local);
+}
+
+// Every bone of `pose` (frame `frame` of a motion) has the length of its skeleton's offset.
+inline void expect_bone_lengths(const Skeleton& skeleton, const GlobalPose& pose, int frame) {
+  for (int j = 1; j < skeleton.num_joints(); ++j) {
+    const size_t p = static_cast<size_t>(skeleton.joint(j).parent);
+    EXPECT_NEAR((pose.positions[static_cast<size_t>(j)] - pose.positions[p]).norm(),
+                skeleton.joint(j).offset.norm(), 1e-9)
+        << skeleton.joint(j).name << " on frame " << frame;
+  }
 }
 
 }  // namespace mib

@@ -81,6 +81,7 @@ constexpr RuntimeFeature kRuntimeFeatures[] = {
     {"toe-floor", [](ControllerOptions* o) { o->keep_toes_above_floor = false; }},
     {"feet-blend", [](ControllerOptions* o) { o->blend_feet_in_air = false; }},
     {"foot-release", [](ControllerOptions* o) { o->foot_release = 0.0; }},
+    {"segment-plants", [](ControllerOptions* o) { o->plant_feet_over_segment = false; }},
 };
 
 const RuntimeFeature* find_runtime_feature(const std::string& name) {
@@ -430,7 +431,8 @@ void register_eval_command(CLI::App& app) {
                    "Models: also run each model once without each of these run-time features "
                    "(F+F: without both at once): toe-floor (toe tips kept above the floor), "
                    "feet-blend (planted feet blended into the key only while in the air), "
-                   "foot-release (locked feet let go over the last tenth of a segment)")
+                   "foot-release (locked feet let go over the last tenth of a segment), "
+                   "segment-plants (feet planted over each generated segment)")
       ->delimiter(',')
       ->check(CLI::Validator(
           [](std::string& value) {

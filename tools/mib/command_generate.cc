@@ -45,6 +45,7 @@ struct GenerateOptions {
   bool plant_toes = false;
   bool no_bidirectional = false;
   bool spread_arrival = false;
+  bool no_segment_plants = false;
   double trajectory_control = -1.0;
   bool quiet = false;
 };
@@ -122,6 +123,7 @@ void run_generate(const GenerateOptions& o) {
   options.plant_toes = o.plant_toes;
   options.bidirectional = !o.no_bidirectional;
   options.spread_arrival_error = o.spread_arrival;
+  options.plant_feet_over_segment = !o.no_segment_plants;
   if (o.trajectory_control >= 0.0) options.trajectory_control = o.trajectory_control;
 
   ClipFrameCache clips(model);
@@ -202,8 +204,9 @@ void register_generate_command(CLI::App& app) {
   command->add_flag("--no-foot-ik", options->no_foot_ik, "Do not lock the feet");
   command
       ->add_flag("--plant-toes", options->plant_toes,
-                 "Also hold toe tips near the floor where they touched it, on the output only "
-                 "(less foot sliding; the legs a little off the network's motion)")
+                 "Also hold toe tips near the floor where they touched it, frame by frame on "
+                 "the output (the streaming runtime's toe planting: use it with "
+                 "--no-segment-plants)")
       ->excludes("--no-foot-ik");
   command->add_flag("--no-bidirectional", options->no_bidirectional,
                     "Ego-centric predictions only (the paper's ablation)");
@@ -211,6 +214,12 @@ void register_generate_command(CLI::App& app) {
                     "Spread the network's error on arriving at each key over the key's whole "
                     "segment instead of blending into the key over its last tenth (closer to "
                     "the motion capture; planted feet may slide where the error is large)");
+  command
+      ->add_flag("--no-segment-plants", options->no_segment_plants,
+                 "Do not plant the feet over each generated segment (hold each foot's time on "
+                 "the floor at one place, moving it in the air): feet as the streaming runtime "
+                 "locks them frame by frame")
+      ->excludes("--no-foot-ik");
   command->add_option("--trajectory-control", options->trajectory_control,
                       "How strongly a path replaces the predicted trajectory, 0..1");
   command->add_flag("-q,--quiet", options->quiet, "Print only the summary line");

@@ -28,6 +28,10 @@ struct KeysGenerationOptions {
   // runtime does: closer to the ground truth, but a planted foot the body's correction moves out
   // of reach of its leg is dragged (RESULTS.md section 0l).
   bool spread_arrival_error = false;
+  // Plant each foot's runs of frames on the floor at one place over each segment
+  // (ControllerOptions::plant_feet_over_segment): what the streaming runtime cannot do, as it
+  // decides each frame alone.
+  bool plant_feet_over_segment = true;
   std::optional<double> trajectory_control;  // tau in [0, 1]; replaces the keys file's
   // How messages name the start and the keys; empty: "<keys file>: start" and
   // "<keys file>: keys[k]" (without the file when the plan has no path).

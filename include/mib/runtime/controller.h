@@ -142,10 +142,16 @@ struct ControllerOptions {
   // For a caller that generates a whole segment before showing it (generate_sequence, as mib
   // generate --spread-arrival and mib eval --compare-arrival-spread run it): the output is not
   // blended into a full key (blend_in); the caller instead corrects the segment's frames with
-  // spread_arrival_error() once the key is reached, the difference between the key and the pose
+  // finish_segment() once the key is reached, the difference between the key and the pose
   // arrived at growing in over the whole segment (arrival_spread.h). Off for a streaming caller,
   // whose output must reach the key as it goes.
   bool spread_arrival_error = false;
+  // With foot IK, for a caller that generates a whole segment before showing it and passes it to
+  // finish_segment() (generate_sequence, mib generate, mib eval): each foot's runs of frames on
+  // the floor are planted at one place each and the shift that takes is made up while the foot
+  // is in the air (segment_foot_plants.h). A streaming caller, which never calls
+  // finish_segment(), is not affected.
+  bool plant_feet_over_segment = true;
   // With foot IK, a foot the network has in contact is not blended toward the key's while it
   // stays in contact, and catches up while it is in the air; from halfway through the blend a
   // foot still planted is moved on, so that it reaches the key's by the key's frame.
@@ -228,13 +234,15 @@ class InBetweeningController {
   // Advances one frame toward the target; does nothing without a target with frames left.
   void step();
 
-  // With options.spread_arrival_error, on the frame a full key was reached: corrects `frames`, the
-  // output poses of the segment's steps (the last one the key's frame), with `contacts` the
-  // held_contacts() of each, toward the key (arrival_spread.h). Does nothing otherwise (a partial
-  // key is constrained as it goes, with effector_blend_in). False when the sizes are not the
-  // segment's.
-  bool spread_arrival_error(std::span<GlobalPose> frames,
-                            std::span<const std::vector<float>> contacts);
+  // For a caller that generates a segment before showing it, on the frame its key was reached:
+  // corrects `frames`, the output poses of the segment's steps (the last one the key's frame,
+  // left as it is), with `contacts` the held_contacts() of each. With
+  // options.spread_arrival_error and a full key, the arrival error is spread over the segment
+  // (arrival_spread.h; a partial key is constrained as it goes, with effector_blend_in); then,
+  // with options.plant_feet_over_segment and foot IK, the feet are planted over the segment
+  // (segment_foot_plants.h). Does nothing before the key is reached. False when the sizes are
+  // not the segment's.
+  bool finish_segment(std::span<GlobalPose> frames, std::span<const std::vector<float>> contacts);
 
   // step() in two halves, for running many characters' networks together (a batch): begin_step()
   // advances the trajectory and encodes the network input (false, doing nothing, without a
@@ -335,6 +343,7 @@ class InBetweeningController {
   TargetState target_;
   int segment_start_ = 0;
   int target_frame_ = 0;
+  GlobalPose segment_start_pose_;  // the output on the segment's first frame
   std::vector<float> segment_style_;
   bool have_segment_style_ = false;
   RootPath path_;

@@ -107,6 +107,13 @@ class FootLocker {
   void shift_foot(int foot, const GlobalPose& base, const GlobalPose& from, const GlobalPose& to,
                   double weight, double across, GlobalPose* pose) const;
 
+  // Solves the leg of `foot` so that its sensor reaches `sensor_target` (as far as the leg
+  // reaches), the foot keeping its world rotation.
+  void move_sensor(int foot, const Vec3& sensor_target, GlobalPose* pose) const {
+    solve(feet_[static_cast<size_t>(foot)], sensor_target, pose);
+  }
+  // The length of the leg of `foot` (thigh and shin).
+  double leg_length(int foot) const { return feet_[static_cast<size_t>(foot)].leg_length; }
   // Where the sensor of `foot` is on `pose`.
   Vec3 sensor_position(const GlobalPose& pose, int foot) const;
   // Where `foot`'s sensor is held (its lock target, of the last apply()).

@@ -28,8 +28,8 @@ struct GeneratedSequence {
   int failed_key = -1;  // after a failure: the key (0-based) it is about, or -1 (the context)
 };
 
-// Runs `controller` from frame `start_frame` of `context` through `keys`; with the controller's
-// spread_arrival_error option, each segment's frames are corrected once its key is reached. False
+// Runs `controller` from frame `start_frame` of `context` through `keys`; each segment's frames are
+// corrected once its key is reached (InBetweeningController::finish_segment). False
 // with *error (and out->failed_key) when the context or a key does not fit (frames must increase
 // from 1).
 bool generate_sequence(InBetweeningController* controller, const MotionSequence& context,
