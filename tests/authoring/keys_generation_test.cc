@@ -306,8 +306,8 @@ TEST(KeysGeneration, FootIkKeepsFeetInContactFromSliding) {
 // Resting toe tips along examples/keys.json: the mean horizontal speed of each toe tip (the end
 // of the foot's chain) on the generated frames where it stays within 2 cm of the floor the
 // context stood on (its lowest toe tip). Measured (the shipped model): with the feet planted over
-// each segment (the default) 11 cm/s; as the streaming runtime holds them, 105 cm/s with the feet
-// locked only and 89 with the toes planted on the output too. The streaming runtime's are not
+// each segment (the default) 11.0 cm/s; as the streaming runtime holds them, 92.3 cm/s with the
+// feet locked only and 73.3 with the toes planted on the output too. The streaming runtime's are not
 // lower because a tip is let go where holding it would take more than the lock's limit (a foot
 // skimming the floor in a run's swing) or where the feet are let go toward a key; a segment's
 // plants know each foot's whole time on the floor and hold it at one place.
