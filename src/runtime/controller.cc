@@ -876,6 +876,7 @@ bool InBetweeningController::finish_segment(std::span<GlobalPose> frames,
     plants.feet = &feet_;
     plants.floor = std::isfinite(feet_.toe_floor) ? feet_.toe_floor : feet_.floor_height;
     plants.plant_height = kToePlantHeight;
+    plants.frame_rate = fps();
     plant_feet_over_segment(plants, segment_start_pose_, contacts, frames);
     changed = true;
   }

@@ -224,8 +224,9 @@ TEST(KeysGeneration, KeysWithoutAPoseReachTheirEffectors) {
 // network has brought the foot to rest), leaving out each segment's last 10% (where the feet are
 // let go on purpose, so that the key's feet can be met) and the key frames. Measured (the shipped
 // model, trained with phase jitter in session 8): with foot IK and the feet planted over each
-// segment (the default) median 0.1 cm/s, 90th percentile 3.3 cm/s, mean 4.2 cm/s over 76 frames
-// (the streaming runtime's locks alone: 0.1, 6.5 and 2.3 cm/s over 78); without foot IK median
+// segment (the default) median 0.0 cm/s, 90th percentile 2.0 cm/s, mean 1.5 cm/s over 76 frames
+// (3.3 and 4.2 before slid and dragged plants became steps; the streaming runtime's locks alone:
+// 0.1, 6.5 and 2.3 cm/s over 78); without foot IK median
 // 57 cm/s, mean 79 cm/s. (Before feet were
 // taken hold of only once at rest, the network's contacts rose while its feet were still landing:
 // 90th percentile 16.1 cm/s, mean 11.5 cm/s over 93 frames, the lock short of the landed foot and
@@ -306,9 +307,10 @@ TEST(KeysGeneration, FootIkKeepsFeetInContactFromSliding) {
 // Resting toe tips along examples/keys.json: the mean horizontal speed of each toe tip (the end
 // of the foot's chain) on the generated frames where it stays within 2 cm of the floor the
 // context stood on (its lowest toe tip). Measured (the shipped model): with the feet planted over
-// each segment (the default) 11.0 cm/s; as the streaming runtime holds them, 92.3 cm/s with the
-// feet locked only and 73.3 with the toes planted on the output too. The streaming runtime's are not
-// lower because a tip is let go where holding it would take more than the lock's limit (a foot
+// each segment (the default) 1.6 cm/s (11.0 before slid and dragged plants became steps); as the
+// streaming runtime holds them, 92.3 cm/s with the
+// feet locked only and 73.3 with the toes planted on the output too. The streaming runtime's are
+// not lower because a tip is let go where holding it would take more than the lock's limit (a foot
 // skimming the floor in a run's swing) or where the feet are let go toward a key; a segment's
 // plants know each foot's whole time on the floor and hold it at one place.
 double resting_toe_speed(const KeysGenerationOptions& options) {
@@ -354,7 +356,7 @@ TEST(KeysGeneration, PlantingTheFeetHoldsRestingToesStill) {
       "each segment %.1f cm/s\n",
       100 * locked, 100 * toes, 100 * planted);
   EXPECT_LT(toes, 0.9 * locked);
-  EXPECT_LT(planted, 0.25 * locked);
+  EXPECT_LT(planted, 0.05 * locked);
 }
 
 std::string plan_error(const std::string& last_key) {

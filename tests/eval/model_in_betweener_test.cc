@@ -303,9 +303,10 @@ double low_tip_sliding(double floor, const Vec3& before, const Vec3& after) {
 }
 
 // Planted over the segment (the default for callers that have the whole segment), the feet near
-// the floor slide far less over the transition than as the streaming runtime locks them
-// (RESULTS.md section 0m: foot skate -47 / -57 / -60 % at 30 / 60 / 120 frames on the whole
-// validation subject).
+// the floor slide far less over the transition than as the streaming runtime locks them: here
+// 0.25 against 1.24 cm/frame (0.40 before feet that stood from the start to the key stepped
+// instead of sliding; RESULTS.md section 0n: foot skate -68 / -69 / -75 % at 30 / 60 / 120
+// frames on the whole validation subject).
 TEST_F(Lafan1Transitions, FeetPlantedOverTheSegmentSlideLess) {
   auto sliding = [&](size_t w, const Vec3& before, const Vec3& after) {
     return low_tip_sliding(floors_[w], before, after);
@@ -316,7 +317,7 @@ TEST_F(Lafan1Transitions, FeetPlantedOverTheSegmentSlideLess) {
   const double streaming = mean_over_tips(options, 1, kLength - 1, sliding);
   std::printf("low toe tips: %.3f cm/frame locked frame by frame, %.3f planted over the segment\n",
               streaming, planted);
-  EXPECT_LT(planted, 0.5 * streaming);
+  EXPECT_LT(planted, 0.3 * streaming);
 }
 
 // Blended into the key only while in the air (the default), the feet near the floor move less

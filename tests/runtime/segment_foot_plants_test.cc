@@ -17,9 +17,10 @@ namespace {
 constexpr int kSteps = 12;
 
 // The biped walking forward 2 cm a frame on bent knees, its left foot lifted (the knee bent
-// further) on the frames in `lifted`; frame 0 is the segment's start.
+// further) on the frames in `lifted`, its right foot on those in `right_lifted`; frame 0 is the
+// segment's start.
 struct Walk {
-  explicit Walk(const LockFixture& f, std::vector<int> lifted)
+  explicit Walk(const LockFixture& f, std::vector<int> lifted, std::vector<int> right_lifted = {})
       : locker(f.skeleton, test::biped_feature_profile(), f.sensors, &f.assembler) {
     for (int s = 0; s < locker.num_feet(); ++s) {
       if (f.skeleton.joint(f.sensors[static_cast<size_t>(locker.foot_sensor(s))].joint).name ==
@@ -29,8 +30,11 @@ struct Walk {
     }
     for (int k = 0; k <= kSteps; ++k) {
       GlobalPose pose = bent_knees_pose(f, 0.02 * k);
-      if (std::find(lifted.begin(), lifted.end(), k) != lifted.end()) {
-        const size_t knee = static_cast<size_t>(f.skeleton.find("LeftLeg"));
+      for (const auto& [lifted_frames, leg] :
+           {std::pair(&lifted, "LeftLeg"), {&right_lifted, "RightLeg"}}) {
+        if (std::find(lifted_frames->begin(), lifted_frames->end(), k) == lifted_frames->end())
+          continue;
+        const size_t knee = static_cast<size_t>(f.skeleton.find(leg));
         pose.rotations[knee] = (pose.rotations[knee] * quat_from_axis_angle(2, 0.6)).normalized();
         f.assembler.update_descendants(static_cast<int>(knee), &pose);
       }
@@ -55,6 +59,7 @@ TEST(SegmentFootPlants, AFootOnTheFloorIsHeldAtOnePlaceAndMovedInTheAir) {
   const LockFixture f;
   Walk walk(f, {1, 2, 3, 10, 11});
   ASSERT_GE(walk.left, 0);
+  walk.setup.step_distance = 1.0;  // the right foot's slide is not made a step (see below)
   const Walk before = walk;
   ASSERT_GT(before.tip(2, walk.left).y(), walk.setup.floor + 0.05);  // lifted is in the air
   plant_feet_over_segment(walk.setup, walk.start, walk.contacts, walk.frames);
@@ -128,6 +133,7 @@ TEST(SegmentFootPlants, AFootLeftTooFarBehindIsDraggedAtTheLimit) {
   const LockFixture f;
   Walk walk(f, {1, 2, 3, 10, 11});
   walk.setup.max_shift = 0.04 / walk.locker.leg_length(walk.left);  // the plant needs 5 cm
+  // (Frames 4-9 leave no room for a 0.3 s step with a frame on the floor either side.)
   const Walk before = walk;
   plant_feet_over_segment(walk.setup, walk.start, walk.contacts, walk.frames);
   // Shifts of +5, +3, +1, -1, -3, -5 cm on frames 4-9 would hold it: the ends take 4 cm.
@@ -166,6 +172,89 @@ TEST(SegmentFootPlants, AFootHeldInContactIsOnTheFloorWhereverItsToeIs) {
   EXPECT_GT(std::abs(in_air.tip(8, walk.left).z() - in_air.tip(5, walk.left).z()), 0.05);
   EXPECT_NEAR(in_air.tip(4, walk.left).z(), in_air.tip(5, walk.left).z(), 1e-9);
   EXPECT_NEAR(in_air.tip(8, walk.left).z(), in_air.tip(9, walk.left).z(), 1e-9);
+}
+
+TEST(SegmentFootPlants, AFootSlidFromTheStartToTheEndStepsThereInstead) {
+  const LockFixture f;
+  Walk walk(f, {});  // both feet slide 24 cm along the floor with the body
+  const Walk before = walk;
+  plant_feet_over_segment(walk.setup, walk.start, walk.contacts, walk.frames);
+  // The first foot stands where the start has it, steps over 0.3 s (9 frames) centred where the
+  // network's foot passed halfway (frame 6), and stands where the end has it.
+  const int stepping = 0;
+  const Vec3 from = before.tip(0, stepping);
+  const Vec3 to = before.tip(kSteps, stepping);
+  const int first = 2;
+  const int last = 10;
+  double previous = 0.0;
+  double highest = 0.0;
+  for (int k = 1; k < kSteps; ++k) {
+    const Vec3 at = walk.tip(k, stepping);
+    const double lift = at.y() - before.tip(k, stepping).y();
+    if (k < first || k > last) {
+      const Vec3& place = k < first ? from : to;
+      EXPECT_NEAR(at.x(), place.x(), 1e-9) << k;
+      EXPECT_NEAR(at.z(), place.z(), 1e-9) << k;
+      EXPECT_NEAR(lift, 0.0, 1e-9) << k;
+      continue;
+    }
+    EXPECT_GT(lift, 0.005) << k;
+    EXPECT_GT(at.z() - from.z(), previous) << k;
+    previous = at.z() - from.z();
+    highest = std::max(highest, lift);
+  }
+  EXPECT_LT(previous, to.z() - from.z());
+  EXPECT_NEAR(highest, walk.setup.step_lift * (to.z() - from.z()), 1e-6);
+  for (int k = 1; k <= kSteps; ++k) {
+    expect_bone_lengths(f.skeleton, walk.frames[static_cast<size_t>(k - 1)], k);
+  }
+  // The other foot has no 0.3 s left while the first stands: it keeps sliding rather than leave
+  // the body with no foot on the floor.
+  for (int k = 1; k <= kSteps; ++k) {
+    EXPECT_LT((walk.tip(k, 1) - before.tip(k, 1)).norm(), 1e-9) << k;
+  }
+}
+
+TEST(SegmentFootPlants, AFootTheBodyOutrunsStepsInsteadOfBeingDragged) {
+  const LockFixture f;
+  // The left foot is on the floor on frames 1-11, where the body carries it 20 cm; held at its
+  // mean place it would stand 10 cm off at the run's ends, beyond a limit of 4. (The right foot
+  // is lifted halfway, so that it has no room to step itself.)
+  Walk walk(f, {0, kSteps}, {6});
+  walk.setup.floor = walk.tip(1, walk.left).y();  // the start, lifted, is not on it
+  walk.setup.max_shift = 0.04 / walk.locker.leg_length(walk.left);
+  Walk dragged = walk;
+  dragged.setup.feet = &dragged.locker;
+  dragged.setup.step_distance = 1.0;  // no steps
+  const Walk before = walk;
+  plant_feet_over_segment(walk.setup, walk.start, walk.contacts, walk.frames);
+  plant_feet_over_segment(dragged.setup, dragged.start, dragged.contacts, dragged.frames);
+  // Without the step the run's ends are dragged at the limit; with it, frames 1 and 11 are
+  // plants of their own, where the network has the foot, and frames 2-10 (0.3 s) step from the
+  // one to the other in the air.
+  EXPECT_NEAR(dragged.tip(1, walk.left).z() - before.tip(1, walk.left).z(), 0.04, 1e-9);
+  for (const int k : {1, 11}) {
+    EXPECT_LT((walk.tip(k, walk.left) - before.tip(k, walk.left)).norm(), 1e-9) << k;
+  }
+  double previous = before.tip(1, walk.left).z();
+  for (int k = 2; k <= 10; ++k) {
+    EXPECT_GT(walk.tip(k, walk.left).y(), before.tip(k, walk.left).y() + 0.005) << k;
+    EXPECT_GT(walk.tip(k, walk.left).z(), previous) << k;
+    previous = walk.tip(k, walk.left).z();
+  }
+}
+
+TEST(SegmentFootPlants, ASlideShorterThanAStepIsLeftOnTheFloor) {
+  const LockFixture f;
+  Walk walk(f, {});
+  walk.setup.step_distance = 0.25;  // more than the 24 cm the feet slide
+  const Walk before = walk;
+  plant_feet_over_segment(walk.setup, walk.start, walk.contacts, walk.frames);
+  for (int foot = 0; foot < 2; ++foot) {
+    for (int k = 1; k <= kSteps; ++k) {
+      EXPECT_LT((walk.tip(k, foot) - before.tip(k, foot)).norm(), 1e-9) << foot << " " << k;
+    }
+  }
 }
 
 TEST(SegmentFootPlants, ATwoFrameSegmentIsLeftAsItIs) {

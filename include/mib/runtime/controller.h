@@ -149,8 +149,9 @@ struct ControllerOptions {
   // With foot IK, for a caller that generates a whole segment before showing it and passes it to
   // finish_segment() (generate_sequence, mib generate, mib eval): each foot's runs of frames on
   // the floor are planted at one place each and the shift that takes is made up while the foot
-  // is in the air (segment_foot_plants.h). A streaming caller, which never calls
-  // finish_segment(), is not affected.
+  // is in the air; a foot the network slides or the body outruns over a run steps instead
+  // (segment_foot_plants.h). A streaming caller, which never calls finish_segment(), is not
+  // affected.
   bool plant_feet_over_segment = true;
   // With foot IK, a foot the network has in contact is not blended toward the key's while it
   // stays in contact, and catches up while it is in the air; from halfway through the blend a
