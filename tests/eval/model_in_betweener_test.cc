@@ -305,7 +305,7 @@ double low_tip_sliding(double floor, const Vec3& before, const Vec3& after) {
 // Planted over the segment (the default for callers that have the whole segment), the feet near
 // the floor slide far less over the transition than as the streaming runtime locks them: here
 // 0.25 against 1.24 cm/frame (0.40 before feet that stood from the start to the key stepped
-// instead of sliding; RESULTS.md section 0n: foot skate -68 / -69 / -75 % at 30 / 60 / 120
+// instead of sliding; RESULTS.md section 0n: foot skate -67 / -70 / -75 % at 30 / 60 / 120
 // frames on the whole validation subject).
 TEST_F(Lafan1Transitions, FeetPlantedOverTheSegmentSlideLess) {
   auto sliding = [&](size_t w, const Vec3& before, const Vec3& after) {
