@@ -58,7 +58,7 @@ foreach(source ${MIB_EVAL_TESTS})
   get_filename_component(stem ${source} NAME_WE)
   # The golden-number tests read the motion-capture data root; the others only fixtures.
   set(labels unit)
-  if(stem MATCHES "golden")
+  if(stem MATCHES "golden|_data_test$")
     set(labels data)
   endif()
   mib_add_test(eval_${stem} SOURCES ${source} LIBS mib_eval nlohmann_json::nlohmann_json

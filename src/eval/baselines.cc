@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "mib/core/pose_interpolation.h"
 #include "mib/offline/error.h"
 
 namespace mib::eval {
@@ -26,26 +27,6 @@ void ZeroVelocityBaseline::in_between(const InBetweenBatch& batch,
   }
 }
 
-Quat reference_slerp(const Quat& a, const Quat& b, double t) {
-  double dot = a.dot(b);
-  Eigen::Vector4d end = b.coeffs();
-  if (dot < 0.0) {
-    dot = -dot;
-    end = -end;
-  }
-  double w0 = 1.0 - t;
-  double w1 = t;
-  if (1.0 - dot >= 0.01) {
-    const double omega = std::acos(dot);
-    const double sin_omega = std::sin(omega);
-    w0 = std::sin((1.0 - t) * omega) / sin_omega;
-    w1 = std::sin(t * omega) / sin_omega;
-  }
-  Quat result;
-  result.coeffs() = w0 * a.coeffs() + w1 * end;
-  return result.normalized();
-}
-
 void InterpolationBaseline::in_between(const InBetweenBatch& batch,
                                        std::vector<InBetweenAnswer>* out) {
   out->resize(batch.requests.size());
@@ -59,12 +40,7 @@ void InterpolationBaseline::in_between(const InBetweenBatch& batch,
     poses.assign(static_cast<size_t>(request.length), start);
     for (int k = 1; k <= request.length; ++k) {
       const double t = static_cast<double>(k) / static_cast<double>(request.length + 1);
-      Pose& pose = poses[static_cast<size_t>(k - 1)];
-      for (size_t j = 0; j < start.rotations.size(); ++j) {
-        pose.rotations[j] = reference_slerp(start.rotations[j], end.rotations[j], t);
-        pose.translations[j] =
-            start.translations[j] + t * (end.translations[j] - start.translations[j]);
-      }
+      poses[static_cast<size_t>(k - 1)] = interpolate_pose(start, end, t);
     }
   }
 }

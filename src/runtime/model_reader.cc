@@ -18,6 +18,7 @@
 #include "mib/runtime/model.h"
 #include "model_format.h"
 #include "weight_precision.h"
+#include "whole_file.h"
 
 namespace mib {
 namespace {
@@ -345,34 +346,8 @@ bool parse_model(const uint8_t* data, size_t size, const std::string& name, Runt
 }
 
 bool read_model(const std::string& path, RuntimeModel* model, std::string* error) {
-  struct stat info {};
-  if (::stat(path.c_str(), &info) != 0) {
-    *error = path + ": cannot open: " + std::strerror(errno);
-    return false;
-  }
-  if (!S_ISREG(info.st_mode)) {
-    *error = path + ": not a regular file";
-    return false;
-  }
-  std::FILE* file = std::fopen(path.c_str(), "rb");
-  if (file == nullptr) {
-    *error = path + ": cannot open: " + std::strerror(errno);
-    return false;
-  }
   std::vector<uint8_t> bytes;
-  bool ok = std::fseek(file, 0, SEEK_END) == 0;
-  const long end = ok ? std::ftell(file) : -1L;
-  ok = ok && end >= 0 && std::fseek(file, 0, SEEK_SET) == 0;
-  if (ok) {
-    bytes.resize(static_cast<size_t>(end));
-    ok = std::fread(bytes.data(), 1, bytes.size(), file) == bytes.size();
-  }
-  const int saved_errno = errno;
-  std::fclose(file);
-  if (!ok) {
-    *error = path + ": cannot read: " + std::strerror(saved_errno);
-    return false;
-  }
+  if (!read_whole_file(path, &bytes, error)) return false;
   return parse_model(bytes.data(), bytes.size(), path, model, error);
 }
 

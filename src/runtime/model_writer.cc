@@ -13,6 +13,7 @@
 #include "mib/runtime/model.h"
 #include "model_format.h"
 #include "weight_precision.h"
+#include "whole_file.h"
 
 namespace mib {
 namespace {
@@ -174,35 +175,6 @@ std::vector<uint8_t> serialize_model(const RuntimeModel& model, WeightPrecision 
   const uint32_t crc = crc32(w.bytes().data(), w.size());
   w.u32(crc);
   return w.bytes();
-}
-
-std::string system_error(const std::string& what) { return what + ": " + std::strerror(errno); }
-
-// Writes `bytes` to `path` through "<path>.partial-<pid>"; removes the partial file on failure.
-bool write_file_through_partial(const std::string& path, const std::vector<uint8_t>& bytes,
-                                std::string* error) {
-  const std::string partial = path + ".partial-" + std::to_string(static_cast<long>(getpid()));
-  std::FILE* file = std::fopen(partial.c_str(), "wb");
-  if (file == nullptr) {
-    *error = path + ": " + system_error("cannot create " + partial);
-    return false;
-  }
-  bool ok = std::fwrite(bytes.data(), 1, bytes.size(), file) == bytes.size();
-  ok = std::fflush(file) == 0 && ok;
-  std::string message = ok ? "" : system_error("cannot write " + partial);
-  if (std::fclose(file) != 0 && ok) {
-    ok = false;
-    message = system_error("cannot close " + partial);
-  }
-  if (ok && std::rename(partial.c_str(), path.c_str()) != 0) {
-    ok = false;
-    message = system_error("cannot rename " + partial);
-  }
-  if (!ok) {
-    std::remove(partial.c_str());
-    *error = path + ": " + message;
-  }
-  return ok;
 }
 
 }  // namespace

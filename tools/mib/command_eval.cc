@@ -21,6 +21,7 @@
 
 #include "commands.h"
 #include "mib/eval/baselines.h"
+#include "mib/eval/delta_in_betweener.h"
 #include "mib/eval/eval_clips.h"
 #include "mib/eval/in_betweener.h"
 #include "mib/eval/model_in_betweener.h"
@@ -40,6 +41,7 @@ struct EvalCommandOptions {
   std::vector<std::string> train;
   std::vector<std::string> test;
   std::vector<std::string> models;
+  std::vector<std::string> delta_models;  // learned residual interpolation (mib train-delta)
   std::vector<std::string> baselines;
   std::string profile;
   std::vector<int> lengths;
@@ -179,6 +181,7 @@ std::string command_line(const EvalCommandOptions& options) {
   text += " --train" + paths(options.train);
   text += " --test" + paths(options.test);
   for (const std::string& model : options.models) text += " --model " + model;
+  for (const std::string& model : options.delta_models) text += " --delta-model " + model;
   for (const std::string& baseline : options.baselines) text += " --baseline " + baseline;
   if (!options.profile.empty()) text += " --profile " + options.profile;
   if (options.splits) text += " --splits";
@@ -264,8 +267,10 @@ void print_summary(const eval::EvalResults& results) {
 
 void run_eval(EvalCommandOptions options) {
   const eval::Protocol protocol = eval::parse_protocol(options.protocol);
-  if (options.models.empty() && options.baselines.empty()) {
-    throw Error("nothing to evaluate: give --baseline interp|zerovel (repeatable) or --model M");
+  if (options.models.empty() && options.baselines.empty() && options.delta_models.empty()) {
+    throw Error(
+        "nothing to evaluate: give --baseline interp|zerovel (repeatable), --model M or "
+        "--delta-model M");
   }
   if (options.threads < 1) throw Error("--threads must be at least 1");
   // Build the methods first, so that a bad name fails before minutes of reading.
@@ -306,6 +311,15 @@ void run_eval(EvalCommandOptions options) {
     for (const ControllerOptions& controller : model_variants(options)) {
       owned.push_back(load_model(options.models[i], names[i], controller, options));
     }
+  }
+  const std::vector<std::string> delta_names = eval::model_names(options.delta_models);
+  for (size_t i = 0; i < options.delta_models.size(); ++i) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(options.delta_models[i], ec)) {
+      throw Error("--delta-model " + options.delta_models[i] + ": no such file");
+    }
+    owned.push_back(
+        std::make_unique<eval::DeltaInBetweener>(options.delta_models[i], delta_names[i]));
   }
   std::vector<eval::InBetweener*> methods;
   for (const auto& method : owned) methods.push_back(method.get());
@@ -389,6 +403,10 @@ void register_eval_command(CLI::App& app) {
       ->add_option("--model", options->models,
                    "A trained model file; repeat to compare several (each is reported under its "
                    "file name, or <folder>-<name> where two share one)")
+      ->type_name("M");
+  command
+      ->add_option("--delta-model", options->delta_models,
+                   "A learned residual interpolation model (mib train-delta); repeatable")
       ->type_name("M");
   command
       ->add_option("--baseline", options->baselines,

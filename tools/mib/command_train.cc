@@ -36,14 +36,6 @@
 namespace mib::cli {
 namespace {
 
-std::atomic<int> g_stop_signal{0};
-
-// The first signal asks for a stop after the current batch; a second one kills as usual.
-extern "C" void request_stop(int signal) {
-  g_stop_signal.store(signal);
-  std::signal(signal, SIG_DFL);
-}
-
 struct TrainOptions {
   std::string dataset;
   std::string out;
@@ -229,9 +221,7 @@ void run_train(const TrainOptions& options) {
                first_epoch + 1, epochs, epochs);
 
   // Ctrl-C or a kill stops after the current batch and saves the position.
-  g_stop_signal.store(0);
-  std::signal(SIGINT, request_stop);
-  std::signal(SIGTERM, request_stop);
+  catch_stop_signals();
   const long long batch_size = run.batch_size;
   const long long total =
       per_epoch * (epochs - first_epoch) - std::min(per_epoch, first_batch * batch_size);
@@ -253,7 +243,7 @@ void run_train(const TrainOptions& options) {
                                         epochs, batch.batch, batch.batches, batch.loss),
                             session_done, total, "samples");
           }
-          if (g_stop_signal.load() != 0) return false;
+          if (stop_signal() != 0) return false;
           if (run.checkpoint_minutes > 0.0 &&
               std::chrono::duration<double>(Clock::now() - last_save).count() >
                   60.0 * run.checkpoint_minutes) {
@@ -270,8 +260,7 @@ void run_train(const TrainOptions& options) {
                "# ");
       throw Error(fmt::format(
           "interrupted (signal {}) at epoch {}, batch {}: saved {}; continue with --resume",
-          g_stop_signal.load(), trainer->epochs_done() + 1, trainer->batches_done_in_epoch(),
-          checkpoint));
+          stop_signal(), trainer->epochs_done() + 1, trainer->batches_done_in_epoch(), checkpoint));
     }
     trainer->save_checkpoint(checkpoint);
     last_save = Clock::now();
@@ -288,8 +277,7 @@ void run_train(const TrainOptions& options) {
                  loss_text(report->validation_loss).c_str(), report->learning_rate, report->seconds,
                  rate, exported ? options.out.c_str() : checkpoint.c_str());
   }
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
+  release_stop_signals();
   std::fprintf(stderr, "mib: trained %d epochs; model %s, log %s.log\n", trainer->epochs_done(),
                options.out.c_str(), options.out.c_str());
 }

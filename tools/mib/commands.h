@@ -17,6 +17,7 @@ void register_bench_command(CLI::App& app);
 void register_train_phases_command(CLI::App& app);
 void register_phases_command(CLI::App& app);
 void register_train_command(CLI::App& app);
+void register_train_delta_command(CLI::App& app);
 void register_bench_train_command(CLI::App& app);
 #endif
 void register_contact_phases_command(CLI::App& app);

@@ -1,5 +1,7 @@
 #include "training_run.h"
 
+#include <atomic>
+#include <csignal>
 #include <ctime>
 #include <filesystem>
 
@@ -32,6 +34,30 @@ void RunLog::line(const std::string& text, const std::string& prefix) {
 void RunLog::raw(const std::string& text) {
   stream_ << text << '\n';
   stream_.flush();
+}
+
+namespace {
+
+std::atomic<int> g_stop_signal{0};
+
+extern "C" void request_stop(int signal) {
+  g_stop_signal.store(signal);
+  std::signal(signal, SIG_DFL);
+}
+
+}  // namespace
+
+void catch_stop_signals() {
+  g_stop_signal.store(0);
+  std::signal(SIGINT, request_stop);
+  std::signal(SIGTERM, request_stop);
+}
+
+int stop_signal() { return g_stop_signal.load(); }
+
+void release_stop_signals() {
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
 }
 
 }  // namespace mib::cli

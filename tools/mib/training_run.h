@@ -25,6 +25,12 @@ class RunLog {
   std::ofstream stream_;
 };
 
+// Ctrl-C and kill: the first SIGINT or SIGTERM after catch_stop_signals() asks for a stop
+// (stop_signal() returns it, 0 before), a second one kills as usual.
+void catch_stop_signals();
+int stop_signal();
+void release_stop_signals();
+
 }  // namespace mib::cli
 
 #endif  // MIB_TOOLS_MIB_TRAINING_RUN_H_

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "mib/core/pose_interpolation.h"  // reference_slerp
 #include "mib/eval/in_betweener.h"
 
 namespace mib::eval {
@@ -33,9 +34,6 @@ class InterpolationBaseline : public InBetweener {
   std::string display_name() const override { return "interpolation"; }
   void in_between(const InBetweenBatch& batch, std::vector<InBetweenAnswer>* out) override;
 };
-
-// The reference's slerp (see above), from `a` (t = 0) to `b` (t = 1).
-Quat reference_slerp(const Quat& a, const Quat& b, double t);
 
 // The baseline names accepted by make_baseline.
 std::vector<std::string> baseline_names();

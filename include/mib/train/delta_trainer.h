@@ -1,0 +1,102 @@
+// Training the learned residual interpolation (runtime/delta_model.h) with LibTorch.
+//
+// Every batch is drawn afresh from the training clips: a clip (in proportion to its windows), a
+// gap length uniform in [min_length, max_length] and a start, giving context_frames poses, the
+// gap and the key after it (core/delta_window.h encodes them). The loss is the L1 distance of the
+// gap frames' global joint positions (divided by the length unit) plus that of their global
+// rotation matrices' first two columns, both through forward kinematics of the decoded poses, so
+// the network is taught what the benchmark's L2P and L2Q measure. AdamW with a linear warm-up and
+// a cosine decay to zero over `steps`.
+//
+// The run is deterministic for a seed and a thread count: batch i is drawn from a generator
+// seeded with (seed, i), so a resumed run draws the batches the uninterrupted one would have.
+// The validation loss (the same loss, over fixed windows of the validation clips) is computed
+// every `validate_every` steps; the model with the lowest is the one exported.
+#ifndef MIB_TRAIN_DELTA_TRAINER_H_
+#define MIB_TRAIN_DELTA_TRAINER_H_
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mib/core/clip.h"
+#include "mib/runtime/delta_model.h"
+
+namespace mib::train {
+
+struct DeltaTrainOptions {
+  int context_frames = 10;
+  int control_points = 20;
+  int min_length = 5;
+  int max_length = 45;
+  std::vector<int> hidden = {768, 768, 768};
+  long long steps = 9000;
+  int batch = 256;
+  double learning_rate = 1e-3;
+  long long warmup_steps = 500;
+  double weight_decay = 1e-4;
+  int validation_windows = 2048;
+  long long validate_every = 500;
+  // > 0: each window's loss is taken over at most this many of its gap frames, drawn at random
+  // (long gaps cost no more than short ones); 0: over all of them.
+  int scored_frames = 0;
+  std::uint64_t seed = 12345;
+  int threads = 2;
+
+  // Empty when every field is in range, else the first that is not.
+  std::string validate() const;
+};
+
+struct DeltaStepReport {
+  long long step = 0;          // steps done
+  double loss = 0.0;           // running mean of the training loss since the last validation
+  double learning_rate = 0.0;  // of the last step
+  // Set on validation steps only (NaN otherwise).
+  double validation_loss = 0.0;
+  bool best = false;  // the validation loss is the lowest so far
+};
+
+class DeltaTrainer {
+ public:
+  // Throws mib::Error when the options are invalid, the clips do not share one skeleton or none
+  // is long enough for a window.
+  DeltaTrainer(const DeltaTrainOptions& options, std::vector<Clip> train,
+               std::vector<Clip> validation);
+  DeltaTrainer(DeltaTrainer&&) noexcept;
+  ~DeltaTrainer();
+
+  const DeltaTrainOptions& options() const;
+  long long steps_done() const;
+  bool finished() const { return steps_done() >= options().steps; }
+  long long parameter_count() const;
+  double best_validation_loss() const;  // NaN before the first validation
+  // The loss over the validation windows now (NaN without any); before any step, the
+  // interpolation's (the untrained network corrects nothing).
+  double validation_loss();
+
+  // Trains until `options.steps` or until `after_step` returns false. `after_step` runs after
+  // every step with the trainer consistent (a checkpoint may be saved from it). Throws mib::Error
+  // when the loss stops being finite.
+  void train(const std::function<bool(const DeltaStepReport&)>& after_step);
+
+  // The network as it is now, and the best one validated so far (the current one before any
+  // validation), as runtime models with the run's settings in their metadata.
+  DeltaModel current_model() const;
+  DeltaModel best_model() const;
+
+  // Atomically (a temporary file, then a rename). resume() throws mib::Error for a file that is
+  // not a checkpoint of this trainer or was made with other options or other data.
+  void save_checkpoint(const std::string& path) const;
+  void resume(const std::string& path);
+
+  struct State;
+
+ private:
+  std::unique_ptr<State> state_;
+};
+
+}  // namespace mib::train
+
+#endif  // MIB_TRAIN_DELTA_TRAINER_H_

@@ -1,0 +1,52 @@
+# `mib train-delta` and `mib eval --delta-model`: a tiny training on the committed walker, resuming,
+# scoring the model it wrote, and the user errors (exit 1 with a message).
+if(NOT MIB_BUILD_TRAINING)
+  return()
+endif()
+set(walker "$MIB_SOURCE_DIR/tests/data/eval/walker.bvh")
+set(tiny_delta --steps 20 --batch 8 --hidden 16 --control-points 4
+    --validate-every 10 --validation-windows 16 --threads 1 -q)
+
+mib_add_cli_test(train_delta_help EXIT 0 OUTPUT "Examples?" ARGS train-delta --help)
+mib_add_cli_test(train_delta_walker EXIT 0
+  OUTPUT "^mib: trained 20 steps; best validation loss [0-9.]+; model cli_delta\\.mibdelta, log cli_delta\\.mibdelta\\.log$"
+  ARGS train-delta --train ${walker} --validation ${walker} --out cli_delta.mibdelta --force
+       ${tiny_delta})
+mib_add_cli_test(train_delta_resume_when_finished EXIT 0
+  OUTPUT "cli_delta\\.mibdelta has already trained its 20 steps"
+  ARGS train-delta --train ${walker} --validation ${walker} --out cli_delta.mibdelta --resume
+       ${tiny_delta})
+mib_add_cli_test(train_delta_resume_other_options EXIT 1
+  OUTPUT "cli_delta\\.mibdelta\\.ckpt: made with other options"
+  ARGS train-delta --train ${walker} --validation ${walker} --out cli_delta.mibdelta --resume
+       ${tiny_delta} --seed 9)
+mib_add_cli_test(train_delta_refuses_to_overwrite EXIT 1
+  OUTPUT "cli_delta\\.mibdelta exists: pass --resume to continue its training, or --force"
+  ARGS train-delta --train ${walker} --out cli_delta.mibdelta ${tiny_delta})
+# The walker's motion is linear, so interpolation is exact; the model's corrections stay tiny.
+mib_add_cli_test(eval_delta_model_walker EXIT 0
+  OUTPUT "^  cli_delta \\(residual interpolation\\) +0\\.[0-9]+ +0\\.[0-9]+ +0\\.[0-9]+ +0\\.[0-9]+$"
+  ARGS eval -q --train ${walker} --test ${walker} --baseline interp
+       --delta-model cli_delta.mibdelta)
+set_tests_properties(cli_train_delta_walker PROPERTIES FIXTURES_SETUP delta_trained)
+set_tests_properties(cli_train_delta_resume_when_finished cli_train_delta_resume_other_options
+                     cli_train_delta_refuses_to_overwrite cli_eval_delta_model_walker
+                     PROPERTIES FIXTURES_REQUIRED delta_trained)
+# The refused runs must not race the ones that read the checkpoint.
+set_tests_properties(cli_train_delta_resume_when_finished cli_train_delta_resume_other_options
+                     cli_train_delta_refuses_to_overwrite PROPERTIES RESOURCE_LOCK delta_checkpoint)
+
+mib_add_cli_test(train_delta_mirror EXIT 0
+  OUTPUT "^mib: 2 training clips, 0 validation clips; [0-9]+ parameters$"
+  ARGS train-delta --train ${walker} --mirror --out cli_delta_mirror.mibdelta --force
+       ${tiny_delta})
+mib_add_cli_test(train_delta_no_window EXIT 1
+  OUTPUT "no training clip has the 206 frames a window needs"
+  ARGS train-delta --train ${walker} --out cli_delta_long.mibdelta --force
+       --lengths 195,200 ${tiny_delta})
+mib_add_cli_test(eval_delta_model_missing EXIT 1
+  OUTPUT "mib: error: --delta-model none\\.mibdelta: no such file"
+  ARGS eval --train ${walker} --test ${walker} --delta-model none.mibdelta)
+mib_add_cli_test(eval_delta_model_not_a_model EXIT 1
+  OUTPUT "walker\\.bvh: not a mib residual interpolation model"
+  ARGS eval --train ${walker} --test ${walker} --delta-model ${walker})

@@ -1,0 +1,155 @@
+// Training the residual interpolation (train/delta_trainer.h) on a synthetic swinging motion that
+// interpolation cannot follow: the loss falls below the interpolation's, the exported model
+// gives the trained network's poses, and a resumed run is the uninterrupted one.
+#include "mib/train/delta_trainer.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "core/test_clips.h"
+#include "mib/core/pose_interpolation.h"
+#include "mib/core/rotation.h"
+#include "mib/offline/error.h"
+#include "test_support.h"
+
+namespace mib {
+namespace {
+
+// `frames` of the biped walking along +X while every joint swings about its own axis at 1.5 Hz.
+Clip swinging_clip(int frames, double phase) {
+  Clip clip;
+  clip.skeleton = test::make_biped();
+  clip.frame_time = 1.0 / 30.0;
+  for (int f = 0; f < frames; ++f) {
+    const double t = f * clip.frame_time;
+    Pose pose;
+    for (int j = 0; j < clip.skeleton.num_joints(); ++j) {
+      const double angle = 0.6 * std::sin(2.0 * kPi * 1.5 * t + phase + 0.7 * j);
+      pose.rotations.push_back(quat_from_axis_angle(j % 3, angle));
+      pose.translations.push_back(clip.skeleton.joint(j).offset);
+    }
+    pose.translations[0] += Vec3(100.0 * t, 4.0 * std::sin(2.0 * kPi * 3.0 * t), 0.0);
+    clip.frames.push_back(std::move(pose));
+  }
+  return clip;
+}
+
+train::DeltaTrainOptions small_options() {
+  train::DeltaTrainOptions options;
+  options.context_frames = 3;
+  options.control_points = 6;
+  options.min_length = 4;
+  options.max_length = 16;
+  options.hidden = {64, 64};
+  options.steps = 150;
+  options.batch = 32;
+  options.learning_rate = 3e-3;
+  options.warmup_steps = 10;
+  options.validation_windows = 128;
+  options.validate_every = 50;
+  options.threads = 1;
+  return options;
+}
+
+TEST(DeltaTrainer, LearnsWhatInterpolationMisses) {
+  train::DeltaTrainer trainer(small_options(), {swinging_clip(300, 0.0), swinging_clip(200, 1.0)},
+                              {swinging_clip(150, 2.0)});
+  const double interpolation = trainer.validation_loss();
+  ASSERT_TRUE(std::isfinite(interpolation));
+  int validations = 0;
+  trainer.train([&](const train::DeltaStepReport& report) {
+    if (std::isfinite(report.validation_loss)) ++validations;
+    return true;
+  });
+  EXPECT_EQ(validations, 3);
+  EXPECT_TRUE(trainer.finished());
+  EXPECT_LT(trainer.best_validation_loss(), 0.6 * interpolation);
+
+  // The exported model runs the same network: on a validation window it is closer to the truth
+  // than the interpolation.
+  const DeltaInterpolator network(trainer.best_model());
+  const Clip test = swinging_clip(150, 2.0);
+  const DeltaRequest request{std::span<const Pose>(test.frames.data() + 20, 3), &test.frames[36],
+                             13};
+  const std::vector<Pose> poses = network.in_between({&request, 1})[0];
+  double model_error = 0.0, interp_error = 0.0;
+  for (int k = 1; k <= 13; ++k) {
+    const Pose& truth = test.frames[static_cast<size_t>(22 + k)];
+    const Pose interp = interpolate_pose(test.frames[22], test.frames[36], k / 14.0);
+    for (int j = 0; j < truth.num_joints(); ++j) {
+      model_error +=
+          quat_angle_between(poses[static_cast<size_t>(k - 1)].rotations[j], truth.rotations[j]);
+      interp_error += quat_angle_between(interp.rotations[j], truth.rotations[j]);
+    }
+  }
+  EXPECT_LT(model_error, 0.8 * interp_error);
+}
+
+TEST(DeltaTrainer, ScoringAFewFramesOfEachGapLearnsToo) {
+  train::DeltaTrainOptions options = small_options();
+  options.scored_frames = 3;  // of gaps of 4 to 16 frames
+  train::DeltaTrainer trainer(options, {swinging_clip(300, 0.0), swinging_clip(200, 1.0)},
+                              {swinging_clip(150, 2.0)});
+  const double interpolation = trainer.validation_loss();
+  trainer.train({});
+  EXPECT_LT(trainer.best_validation_loss(), 0.6 * interpolation);
+}
+
+class DeltaTrainerCheckpoint : public test::ScratchDirTest {};
+
+TEST_F(DeltaTrainerCheckpoint, AResumedRunIsTheUninterruptedOne) {
+  train::DeltaTrainOptions options = small_options();
+  options.steps = 20;
+  options.validate_every = 10;
+  const std::vector<Clip> clips = {swinging_clip(200, 0.0)};
+  train::DeltaTrainer whole(options, clips, clips);
+  whole.train({});
+  train::DeltaTrainer first(options, clips, clips);
+  first.train([](const train::DeltaStepReport& report) { return report.step < 12; });
+  EXPECT_EQ(first.steps_done(), 12);
+  const std::string checkpoint = (dir_ / "run.ckpt").string();
+  first.save_checkpoint(checkpoint);
+  train::DeltaTrainer second(options, clips, clips);
+  second.resume(checkpoint);
+  EXPECT_EQ(second.steps_done(), 12);
+  second.train({});
+  const DeltaModel a = whole.best_model(), b = second.best_model();
+  ASSERT_EQ(a.layers.size(), b.layers.size());
+  for (size_t l = 0; l < a.layers.size(); ++l) {
+    EXPECT_LT((a.layers[l].weight - b.layers[l].weight).cwiseAbs().maxCoeff(), 1e-5) << l;
+  }
+  EXPECT_DOUBLE_EQ(whole.best_validation_loss(), second.best_validation_loss());
+
+  // Other options or other data are refused by name.
+  options.batch = 16;
+  train::DeltaTrainer other(options, clips, clips);
+  EXPECT_THROW(
+      {
+        try {
+          other.resume(checkpoint);
+        } catch (const Error& e) {
+          EXPECT_NE(std::string(e.what()).find("other options"), std::string::npos) << e.what();
+          throw;
+        }
+      },
+      Error);
+  train::DeltaTrainer other_data(small_options(), {swinging_clip(210, 0.0)}, clips);
+  EXPECT_THROW(other_data.resume(checkpoint), Error);
+  EXPECT_THROW(other_data.resume((dir_ / "none.ckpt").string()), Error);
+}
+
+TEST(DeltaTrainer, BadOptionsAndDataAreNamed) {
+  train::DeltaTrainOptions options = small_options();
+  options.max_length = 2;
+  EXPECT_THROW(train::DeltaTrainer(options, {swinging_clip(100, 0.0)}, {}), Error);
+  // No clip holds a window (3 + 4 + 1 frames).
+  EXPECT_THROW(train::DeltaTrainer(small_options(), {swinging_clip(6, 0.0)}, {}), Error);
+  Clip other = swinging_clip(100, 0.0);
+  other.skeleton.mutable_joint(1).name = "Chest";
+  EXPECT_THROW(train::DeltaTrainer(small_options(), {swinging_clip(100, 0.0), other}, {}), Error);
+}
+
+}  // namespace
+}  // namespace mib
