@@ -11,3 +11,9 @@ target_link_libraries(model_reader_fuzzer PRIVATE mib_runtime mib_compile_option
 target_include_directories(model_reader_fuzzer PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_options(model_reader_fuzzer PRIVATE -fsanitize=fuzzer)
 target_link_options(model_reader_fuzzer PRIVATE -fsanitize=fuzzer)
+
+# The residual interpolation model reader, on raw inputs and on edits of a valid small model.
+add_executable(delta_model_reader_fuzzer delta_model_reader_fuzzer.cc)
+target_link_libraries(delta_model_reader_fuzzer PRIVATE mib_runtime mib_compile_options)
+target_compile_options(delta_model_reader_fuzzer PRIVATE -fsanitize=fuzzer)
+target_link_options(delta_model_reader_fuzzer PRIVATE -fsanitize=fuzzer)

@@ -39,5 +39,7 @@ echo "== fuzzing the BVH reader (libFuzzer, address + undefined)"
 "$root/fuzz/run_fuzzer.sh" "$root/build-sanitize/fuzz/bvh_reader_fuzzer" "${MIB_FUZZ_SECONDS:-40}"
 echo "== fuzzing the model reader (libFuzzer, address + undefined)"
 "$root/fuzz/run_fuzzer.sh" "$root/build-sanitize/fuzz/model_reader_fuzzer" "${MIB_FUZZ_SECONDS:-20}"
+echo "== fuzzing the residual interpolation model reader (libFuzzer, address + undefined)"
+"$root/fuzz/run_fuzzer.sh" "$root/build-sanitize/fuzz/delta_model_reader_fuzzer" "${MIB_FUZZ_SECONDS:-10}"
 
 echo "== all tests passed"
