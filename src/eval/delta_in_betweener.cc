@@ -13,8 +13,9 @@ DeltaInBetweener::DeltaInBetweener(const std::string& path, const std::string& n
   std::string error;
   if (!read_delta_model(path, &model, &error)) throw Error(error);
   interpolator_ = std::make_unique<DeltaInterpolator>(std::move(model));
-  name_ = name.empty() ? std::filesystem::path(path).stem().string() : name;
-  display_name_ = name_ + " (residual interpolation)";
+  const std::string base = name.empty() ? std::filesystem::path(path).stem().string() : name;
+  name_ = base + "-delta";
+  display_name_ = base + " (residual interpolation)";
 }
 
 void DeltaInBetweener::in_between(const InBetweenBatch& batch, std::vector<InBetweenAnswer>* out) {

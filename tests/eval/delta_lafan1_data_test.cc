@@ -38,7 +38,7 @@ TEST(DeltaLafan1, BeatsInterpolationOnTheValidationSubject) {
   const EvalResults results = evaluate(train, test, {&interp, &delta}, options);
   std::map<std::string, const MethodResults*> by_name;
   for (const MethodResults& method : results.methods) by_name[method.name] = &method;
-  const MethodResults& ours = *by_name.at("lafan1");
+  const MethodResults& ours = *by_name.at("lafan1-delta");
   const MethodResults& baseline = *by_name.at("interp");
   // Measured in session 15: RESULTS.md section 0o. The bounds leave a few per cent of room.
   const std::map<int, double> l2p_ratio_bound = {{15, 0.75}, {30, 0.72}, {45, 0.73}};

@@ -15,8 +15,9 @@ namespace mib::eval {
 
 class DeltaInBetweener : public InBetweener {
  public:
-  // Throws mib::Error when the file cannot be read. `name` is the method's in reports (empty:
-  // the file's stem).
+  // Throws mib::Error when the file cannot be read. The method is "<name>-delta" in JSON and
+  // "<name> (residual interpolation)" in reports (apart from a phase-gated model of the same
+  // name); an empty `name` is the file's stem.
   explicit DeltaInBetweener(const std::string& path, const std::string& name = {});
 
   std::string name() const override { return name_; }
