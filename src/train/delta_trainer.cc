@@ -516,10 +516,11 @@ void DeltaTrainer::train(const std::function<bool(const DeltaStepReport&)>& afte
       s.network->eval();
       const double validation = s.validation_loss();
       s.network->train();
+      report.validated = true;
       report.validation_loss = validation;
-      if (s.best_parameters.empty() ||
-          (std::isfinite(validation) && !(validation >= s.best_validation)) ||
-          (!std::isfinite(validation) && s.step == s.options.steps)) {
+      // Without validation windows the latest network is the best there is.
+      if (s.best_parameters.empty() || !std::isfinite(validation) ||
+          !(validation >= s.best_validation)) {
         s.best_validation = validation;
         s.best_parameters = s.parameter_copies();
         report.best = true;

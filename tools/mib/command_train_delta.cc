@@ -146,7 +146,7 @@ void run_train_delta(TrainDeltaOptions options) {
       progress.update(fmt::format("step loss {:.5f}", report.loss), report.step - first_step,
                       options.run.steps - first_step, "steps");
     }
-    if (std::isfinite(report.validation_loss)) {
+    if (report.validated) {
       const double seconds = std::chrono::duration<double>(Clock::now() - begin).count();
       log.raw(fmt::format("{} {:.6f} {:.6f} {:.1f} {:.4g}", report.step, report.loss,
                           report.validation_loss, seconds, report.learning_rate));

@@ -11,7 +11,8 @@
 // The run is deterministic for a seed and a thread count: batch i is drawn from a generator
 // seeded with (seed, i), so a resumed run draws the batches the uninterrupted one would have.
 // The validation loss (the same loss, over fixed windows of the validation clips) is computed
-// every `validate_every` steps; the model with the lowest is the one exported.
+// every `validate_every` steps; the model with the lowest is the one exported (without
+// validation clips, the latest).
 #ifndef MIB_TRAIN_DELTA_TRAINER_H_
 #define MIB_TRAIN_DELTA_TRAINER_H_
 
@@ -53,9 +54,12 @@ struct DeltaStepReport {
   long long step = 0;          // steps done
   double loss = 0.0;           // running mean of the training loss since the last validation
   double learning_rate = 0.0;  // of the last step
-  // Set on validation steps only (NaN otherwise).
+  bool validated = false;      // a validation step (every validate_every steps, and the last)
+  // On validation steps the validation loss (NaN without validation windows); NaN otherwise.
   double validation_loss = 0.0;
-  bool best = false;  // the validation loss is the lowest so far
+  // The network is now the best one: the lowest validation loss so far, or without validation
+  // windows the latest.
+  bool best = false;
 };
 
 class DeltaTrainer {
