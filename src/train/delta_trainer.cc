@@ -5,6 +5,7 @@
 #include <torch/nn/module.h>
 #include <torch/nn/modules/activation.h>
 #include <torch/nn/modules/container/sequential.h>
+#include <torch/nn/modules/dropout.h>
 #include <torch/nn/modules/linear.h>
 #include <torch/optim/adamw.h>
 #include <torch/serialize/archive.h>
@@ -136,6 +137,21 @@ Batch fill_batch(const std::vector<Clip>& clips, const std::vector<Window>& wind
   return batch;
 }
 
+// DeltaTrainOptions::difference_inputs: raw inputs [B, input_size] (encode_window's layout) ->
+// the last context pose, the differences of consecutive context poses, and the key less the
+// last pose; the two length numbers as they are. Linear, so it folds into the first layer.
+torch::Tensor difference_inputs(const DeltaWindowShape& shape, const torch::Tensor& raw) {
+  const int64_t p = shape.pose_size();
+  const int64_t c = shape.context_frames;
+  auto slot = [&](int64_t i) { return raw.narrow(1, i * p, p); };
+  std::vector<torch::Tensor> parts;
+  for (int64_t f = 0; f + 1 < c; ++f) parts.push_back(slot(f + 1) - slot(f));
+  parts.push_back(slot(c - 1));
+  parts.push_back(slot(c) - slot(c - 1));
+  parts.push_back(raw.narrow(1, (c + 1) * p, raw.size(1) - (c + 1) * p));
+  return torch::cat(parts, 1);
+}
+
 // [..., 6] -> [..., 3, 3]: Gram-Schmidt, the columns a, b, a x b (core/delta_window.cc's read_6d).
 torch::Tensor matrices_of(const torch::Tensor& six) {
   auto unit = [](const torch::Tensor& v) {
@@ -171,12 +187,15 @@ void forward_kinematics(const torch::Tensor& features, const torch::Tensor& offs
   *rotations = torch::stack(global_rotation, 2);
 }
 
-torch::nn::Sequential make_network(const DeltaWindowShape& shape, const std::vector<int>& hidden) {
+torch::nn::Sequential make_network(const DeltaWindowShape& shape, const std::vector<int>& hidden,
+                                   double dropout) {
   torch::nn::Sequential network;
   int64_t width = shape.input_size();
   for (const int h : hidden) {
     network->push_back(torch::nn::Linear(width, h));
     network->push_back(torch::nn::ELU());
+    // Identity in eval mode, so the exported layers are the trained ones as they are.
+    if (dropout > 0.0) network->push_back(torch::nn::Dropout(dropout));
     width = h;
   }
   torch::nn::Linear last(width, shape.output_size());
@@ -201,14 +220,18 @@ std::vector<torch::nn::Linear> linear_layers(const torch::nn::Sequential& networ
 std::string options_key(const DeltaTrainOptions& o) {
   std::string hidden;
   for (const int h : o.hidden) hidden += std::to_string(h) + ",";
-  const std::string scored =
-      o.scored_frames > 0 ? fmt::format(" scored {}", o.scored_frames) : std::string();
+  // Options added later appear only when set, so the key of an older run stays what it was.
+  std::string added;
+  if (o.scored_frames > 0) added += fmt::format(" scored {}", o.scored_frames);
+  if (o.dropout > 0.0) added += fmt::format(" dropout {}", o.dropout);
+  if (o.input_noise > 0.0) added += fmt::format(" noise {}", o.input_noise);
+  if (o.difference_inputs) added += " differences";
   return fmt::format(
       "context {} points {} lengths {}-{} hidden {} steps {} batch {} lr {} warmup {} wd {} "
       "validation {}/{} seed {}{}",
       o.context_frames, o.control_points, o.min_length, o.max_length, hidden, o.steps, o.batch,
       o.learning_rate, o.warmup_steps, o.weight_decay, o.validation_windows, o.validate_every,
-      o.seed, scored);
+      o.seed, added);
 }
 
 // What identifies the data: clip count, frame counts, and a few numbers of the poses.
@@ -246,6 +269,8 @@ std::string DeltaTrainOptions::validate() const {
   if (validate_every < 1) return "validate every must be at least 1";
   if (threads < 1) return "threads must be at least 1";
   if (scored_frames < 0) return "scored frames must not be negative";
+  if (!(dropout >= 0.0) || !(dropout < 1.0)) return "dropout must be in [0, 1)";
+  if (!(input_noise >= 0.0) || !(input_noise <= 10.0)) return "input noise must be 0 to 10";
   return {};
 }
 
@@ -277,8 +302,15 @@ struct DeltaTrainer::State {
     return options.learning_rate * warm * 0.5 * (1.0 + std::cos(M_PI * progress));
   }
 
-  torch::Tensor loss_of(const Batch& batch) {
-    const torch::Tensor x = (batch.input - input_mean_t) / input_std_t;
+  // `noise` > 0: Gaussian noise of that deviation on the normalised inputs (training only).
+  // The network's input before normalisation.
+  torch::Tensor network_input(const torch::Tensor& raw) const {
+    return options.difference_inputs ? difference_inputs(shape, raw) : raw;
+  }
+
+  torch::Tensor loss_of(const Batch& batch, double noise = 0.0) {
+    torch::Tensor x = (network_input(batch.input) - input_mean_t) / input_std_t;
+    if (noise > 0.0) x = x + noise * torch::randn_like(x);
     const int64_t b = batch.input.size(0);
     const torch::Tensor points = (network->forward(x) * output_scale_t)
                                      .reshape({b, shape.control_points, shape.pose_size()});
@@ -321,11 +353,24 @@ struct DeltaTrainer::State {
         input_mean.data(), static_cast<Eigen::Index>(input_mean.size()));
     model.input_std = Eigen::Map<const Eigen::VectorXf>(
         input_std.data(), static_cast<Eigen::Index>(input_std.size()));
+    std::vector<torch::Tensor> exported = parameters;
+    if (options.difference_inputs && exported.size() >= 2) {
+      // W ((D x - m) / s) + b = (W diag(1/s) D) x + (b - W (m / s)): the model file reads the
+      // raw input, with the normalisation an identity.
+      torch::NoGradGuard no_grad;
+      const int64_t n = shape.input_size();
+      const torch::Tensor scaled = exported[0] / input_std_t.unsqueeze(0);
+      const torch::Tensor d_transposed = difference_inputs(shape, torch::eye(n));  // D^T
+      exported[1] = exported[1] - torch::matmul(scaled, input_mean_t);
+      exported[0] = torch::matmul(scaled, d_transposed.t());
+      model.input_mean = Eigen::VectorXf::Zero(n);
+      model.input_std = Eigen::VectorXf::Ones(n);
+    }
     model.output_scale = Eigen::Map<const Eigen::VectorXf>(
         output_scale.data(), static_cast<Eigen::Index>(output_scale.size()));
-    for (size_t i = 0; i + 1 < parameters.size(); i += 2) {
-      const torch::Tensor w = parameters[i].contiguous();
-      const torch::Tensor bias = parameters[i + 1].contiguous();
+    for (size_t i = 0; i + 1 < exported.size(); i += 2) {
+      const torch::Tensor w = exported[i].contiguous();
+      const torch::Tensor bias = exported[i + 1].contiguous();
       DenseLayer layer;
       layer.weight =
           Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
@@ -415,8 +460,9 @@ DeltaTrainer::DeltaTrainer(const DeltaTrainOptions& options, std::vector<Clip> t
     for (int i = 0; i < 8192; ++i)
       windows.push_back(draw_window(s.train, s.train_cumulative, s.shape, rng));
     const Batch batch = fill_batch(s.train, windows, s.shape, 0, rng);
-    const torch::Tensor mean = batch.input.mean(0);
-    torch::Tensor std = batch.input.std(0);
+    const torch::Tensor input = s.network_input(batch.input);
+    const torch::Tensor mean = input.mean(0);
+    torch::Tensor std = input.std(0);
     std = torch::where(std < 1e-4, torch::ones_like(std), std);
     const torch::Tensor mask = batch.mask.unsqueeze(-1);
     const torch::Tensor residual = (batch.truth - batch.interp) * mask;
@@ -454,7 +500,7 @@ DeltaTrainer::DeltaTrainer(const DeltaTrainOptions& options, std::vector<Clip> t
       }
     }
   }
-  s.network = make_network(s.shape, options.hidden);
+  s.network = make_network(s.shape, options.hidden, options.dropout);
   s.optimizer = std::make_unique<torch::optim::AdamW>(
       s.network->parameters(),
       torch::optim::AdamWOptions(options.learning_rate).weight_decay(options.weight_decay));
@@ -495,8 +541,11 @@ void DeltaTrainer::train(const std::function<bool(const DeltaStepReport&)>& afte
     for (auto& group : s.optimizer->param_groups()) {
       static_cast<torch::optim::AdamWOptions&>(group.options()).lr(rate);
     }
+    // The dropout masks and the input noise of this step, reproducible on resume.
+    torch::manual_seed(s.options.seed * 0x9e3779b97f4a7c15ULL + static_cast<uint64_t>(s.step) +
+                       0x2545f4914f6cdd1dULL);
     s.optimizer->zero_grad();
-    const torch::Tensor loss = s.loss_of(batch);
+    const torch::Tensor loss = s.loss_of(batch, s.options.input_noise);
     const double value = loss.item<double>();
     if (!std::isfinite(value)) {
       throw Error(fmt::format("train-delta: the loss is {} at step {}; lower --learning-rate",

@@ -50,3 +50,19 @@ mib_add_cli_test(eval_delta_model_missing EXIT 1
 mib_add_cli_test(eval_delta_model_not_a_model EXIT 1
   OUTPUT "walker\\.bvh: not a mib residual interpolation model"
   ARGS eval --train ${walker} --test ${walker} --delta-model ${walker})
+
+# The regularisation and the difference inputs, and the model they export scored as any other.
+mib_add_cli_test(train_delta_regularised EXIT 0
+  OUTPUT "^mib: trained 20 steps; best validation loss [0-9.]+; model cli_delta_reg\\.mibdelta"
+  ARGS train-delta --train ${walker} --validation ${walker} --out cli_delta_reg.mibdelta --force
+       ${tiny_delta} --dropout 0.1 --input-noise 0.2 --difference-inputs)
+mib_add_cli_test(eval_delta_regularised_walker EXIT 0
+  OUTPUT "^  cli_delta_reg \\(residual interpolation\\) +0\\.[0-9]+ +0\\.[0-9]+ +0\\.[0-9]+ +0\\.[0-9]+$"
+  ARGS eval -q --train ${walker} --test ${walker} --baseline interp
+       --delta-model cli_delta_reg.mibdelta)
+set_tests_properties(cli_train_delta_regularised PROPERTIES FIXTURES_SETUP delta_regularised)
+set_tests_properties(cli_eval_delta_regularised_walker PROPERTIES FIXTURES_REQUIRED delta_regularised)
+mib_add_cli_test(train_delta_bad_dropout EXIT 1
+  OUTPUT "dropout must be in .0, 1."
+  ARGS train-delta --train ${walker} --out cli_delta_bad.mibdelta --force ${tiny_delta}
+       --dropout 1.5)

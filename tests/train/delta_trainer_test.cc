@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -53,8 +54,14 @@ train::DeltaTrainOptions small_options() {
   return options;
 }
 
-TEST(DeltaTrainer, LearnsWhatInterpolationMisses) {
-  train::DeltaTrainer trainer(small_options(), {swinging_clip(300, 0.0), swinging_clip(200, 1.0)},
+// Both ways of reading the input; with differences the exported first layer has them folded in,
+// so the model file's network must still be the trained one.
+class DeltaTrainerInputs : public ::testing::TestWithParam<bool> {};
+
+TEST_P(DeltaTrainerInputs, LearnsWhatInterpolationMisses) {
+  train::DeltaTrainOptions options = small_options();
+  options.difference_inputs = GetParam();
+  train::DeltaTrainer trainer(options, {swinging_clip(300, 0.0), swinging_clip(200, 1.0)},
                               {swinging_clip(150, 2.0)});
   const double interpolation = trainer.validation_loss();
   ASSERT_TRUE(std::isfinite(interpolation));
@@ -87,6 +94,8 @@ TEST(DeltaTrainer, LearnsWhatInterpolationMisses) {
   EXPECT_LT(model_error, 0.8 * interp_error);
 }
 
+INSTANTIATE_TEST_SUITE_P(PosesAndDifferences, DeltaTrainerInputs, ::testing::Bool());
+
 TEST(DeltaTrainer, ScoringAFewFramesOfEachGapLearnsToo) {
   train::DeltaTrainOptions options = small_options();
   options.scored_frames = 3;  // of gaps of 4 to 16 frames
@@ -97,30 +106,39 @@ TEST(DeltaTrainer, ScoringAFewFramesOfEachGapLearnsToo) {
   EXPECT_LT(trainer.best_validation_loss(), 0.6 * interpolation);
 }
 
-class DeltaTrainerCheckpoint : public test::ScratchDirTest {};
+class DeltaTrainerCheckpoint : public test::ScratchDirTest {
+ protected:
+  // Trains `options` for 20 steps at once and again stopped at step 12, saved and resumed; the
+  // two runs end with the same network. Returns the checkpoint of step 12.
+  std::string expect_resume_is_uninterrupted(const train::DeltaTrainOptions& options,
+                                             const std::vector<Clip>& clips) {
+    train::DeltaTrainer whole(options, clips, clips);
+    whole.train({});
+    train::DeltaTrainer first(options, clips, clips);
+    first.train([](const train::DeltaStepReport& report) { return report.step < 12; });
+    EXPECT_EQ(first.steps_done(), 12);
+    const std::string checkpoint = (dir_ / "run.ckpt").string();
+    first.save_checkpoint(checkpoint);
+    train::DeltaTrainer second(options, clips, clips);
+    second.resume(checkpoint);
+    EXPECT_EQ(second.steps_done(), 12);
+    second.train({});
+    const DeltaModel a = whole.best_model(), b = second.best_model();
+    EXPECT_EQ(a.layers.size(), b.layers.size());
+    for (size_t l = 0; l < std::min(a.layers.size(), b.layers.size()); ++l) {
+      EXPECT_LT((a.layers[l].weight - b.layers[l].weight).cwiseAbs().maxCoeff(), 1e-5) << l;
+    }
+    EXPECT_DOUBLE_EQ(whole.best_validation_loss(), second.best_validation_loss());
+    return checkpoint;
+  }
+};
 
 TEST_F(DeltaTrainerCheckpoint, AResumedRunIsTheUninterruptedOne) {
   train::DeltaTrainOptions options = small_options();
   options.steps = 20;
   options.validate_every = 10;
   const std::vector<Clip> clips = {swinging_clip(200, 0.0)};
-  train::DeltaTrainer whole(options, clips, clips);
-  whole.train({});
-  train::DeltaTrainer first(options, clips, clips);
-  first.train([](const train::DeltaStepReport& report) { return report.step < 12; });
-  EXPECT_EQ(first.steps_done(), 12);
-  const std::string checkpoint = (dir_ / "run.ckpt").string();
-  first.save_checkpoint(checkpoint);
-  train::DeltaTrainer second(options, clips, clips);
-  second.resume(checkpoint);
-  EXPECT_EQ(second.steps_done(), 12);
-  second.train({});
-  const DeltaModel a = whole.best_model(), b = second.best_model();
-  ASSERT_EQ(a.layers.size(), b.layers.size());
-  for (size_t l = 0; l < a.layers.size(); ++l) {
-    EXPECT_LT((a.layers[l].weight - b.layers[l].weight).cwiseAbs().maxCoeff(), 1e-5) << l;
-  }
-  EXPECT_DOUBLE_EQ(whole.best_validation_loss(), second.best_validation_loss());
+  const std::string checkpoint = expect_resume_is_uninterrupted(options, clips);
 
   // Other options or other data are refused by name.
   options.batch = 16;
@@ -140,6 +158,32 @@ TEST_F(DeltaTrainerCheckpoint, AResumedRunIsTheUninterruptedOne) {
   EXPECT_THROW(other_data.resume((dir_ / "none.ckpt").string()), Error);
 }
 
+// Dropout and input noise are drawn per step too, so a resumed run is still the uninterrupted
+// one; the exported model has just the linear layers and validation runs without either.
+TEST_F(DeltaTrainerCheckpoint, DropoutAndInputNoiseResumeExactly) {
+  train::DeltaTrainOptions options = small_options();
+  options.steps = 20;
+  options.validate_every = 10;
+  options.dropout = 0.2;
+  options.input_noise = 0.3;
+  const std::vector<Clip> clips = {swinging_clip(200, 0.0)};
+  expect_resume_is_uninterrupted(options, clips);
+  train::DeltaTrainer trainer(options, clips, clips);
+  EXPECT_EQ(trainer.best_model().layers.size(), options.hidden.size() + 1);
+  EXPECT_DOUBLE_EQ(trainer.validation_loss(), trainer.validation_loss());
+}
+
+TEST(DeltaTrainer, RegularisedTrainingStillLearns) {
+  train::DeltaTrainOptions options = small_options();
+  options.dropout = 0.1;
+  options.input_noise = 0.1;
+  train::DeltaTrainer trainer(options, {swinging_clip(300, 0.0), swinging_clip(200, 1.0)},
+                              {swinging_clip(150, 2.0)});
+  const double interpolation = trainer.validation_loss();
+  trainer.train({});
+  EXPECT_LT(trainer.best_validation_loss(), 0.7 * interpolation);
+}
+
 TEST(DeltaTrainer, BadOptionsAndDataAreNamed) {
   train::DeltaTrainOptions options = small_options();
   options.max_length = 2;
@@ -149,6 +193,12 @@ TEST(DeltaTrainer, BadOptionsAndDataAreNamed) {
   Clip other = swinging_clip(100, 0.0);
   other.skeleton.mutable_joint(1).name = "Chest";
   EXPECT_THROW(train::DeltaTrainer(small_options(), {swinging_clip(100, 0.0), other}, {}), Error);
+  options = small_options();
+  options.dropout = 1.0;
+  EXPECT_THROW(train::DeltaTrainer(options, {swinging_clip(100, 0.0)}, {}), Error);
+  options = small_options();
+  options.input_noise = -0.1;
+  EXPECT_THROW(train::DeltaTrainer(options, {swinging_clip(100, 0.0)}, {}), Error);
 }
 
 }  // namespace

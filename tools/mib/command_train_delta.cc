@@ -229,6 +229,16 @@ void register_train_delta_command(CLI::App& app) {
       ->add_option("--scored-frames", run.scored_frames,
                    "Gap frames of each window in the loss, drawn at random (0: all)")
       ->capture_default_str();
+  command
+      ->add_option("--dropout", run.dropout,
+                   "Fraction of hidden units dropped in training (regularisation)")
+      ->capture_default_str();
+  command
+      ->add_option("--input-noise", run.input_noise,
+                   "Gaussian noise on the normalised inputs in training (regularisation)")
+      ->capture_default_str();
+  command->add_flag("--difference-inputs", run.difference_inputs,
+                    "Read the context as velocities and the key as its offset from the last pose");
   command->add_option("--seed", run.seed, "Seed of the weights and the windows")
       ->capture_default_str();
   command->add_option("--threads", run.threads, "LibTorch threads")->capture_default_str();

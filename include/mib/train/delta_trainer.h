@@ -8,8 +8,9 @@
 // the network is taught what the benchmark's L2P and L2Q measure. AdamW with a linear warm-up and
 // a cosine decay to zero over `steps`.
 //
-// The run is deterministic for a seed and a thread count: batch i is drawn from a generator
-// seeded with (seed, i), so a resumed run draws the batches the uninterrupted one would have.
+// The run is deterministic for a seed and a thread count: batch i, its dropout masks and its
+// input noise are drawn from generators seeded with (seed, i), so a resumed run draws what the
+// uninterrupted one would have.
 // The validation loss (the same loss, over fixed windows of the validation clips) is computed
 // every `validate_every` steps; the model with the lowest is the one exported (without
 // validation clips, the latest).
@@ -43,6 +44,17 @@ struct DeltaTrainOptions {
   // > 0: each window's loss is taken over at most this many of its gap frames, drawn at random
   // (long gaps cost no more than short ones); 0: over all of them.
   int scored_frames = 0;
+  // Regularisation against overfitting a few performers (both off at 0, both only in training):
+  // the fraction of hidden units dropped each step, and the standard deviation of Gaussian noise
+  // added to the normalised inputs (context, key and length, in units of their spread).
+  double dropout = 0.0;
+  double input_noise = 0.0;
+  // The network reads the context as the last pose and the differences of consecutive poses
+  // (velocities), and the key as its difference from the last pose, each normalised on its own:
+  // motion a frame apart differs by a few hundredths of the poses' spread, too little for the
+  // first layer to resolve from the poses themselves. A linear change of the input, folded into
+  // the exported first layer, so the model file and the runtime are unchanged.
+  bool difference_inputs = false;
   std::uint64_t seed = 12345;
   int threads = 2;
 
