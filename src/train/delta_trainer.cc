@@ -30,11 +30,12 @@ namespace {
 constexpr const char* kFormat = "mib-delta-checkpoint";
 constexpr int64_t kFormatVersion = 1;
 
-// Where a window starts and how long its gap is.
+// Where a window starts, how long its gap is and how fast it plays its clip.
 struct Window {
   int clip = 0;
   int start = 0;  // first context frame
   int length = 0;
+  double speed = 1.0;  // source frames per window frame (time warping; 1 without)
 };
 
 // A batch as tensors (see fill_batch).
@@ -56,23 +57,50 @@ int window_frames(const DeltaWindowShape& shape, int length) {
   return shape.context_frames + length + 1;
 }
 
+// `max_warp` > 0: the window plays its clip at a speed drawn log-uniformly in
+// [1 / (1 + max_warp), 1 + max_warp] (DeltaTrainOptions::time_warp); 0 draws no speed, so the
+// generator's sequence is the one of a run without warping.
 Window draw_window(const std::vector<Clip>& clips, const std::vector<double>& cumulative,
-                   const DeltaWindowShape& shape, std::mt19937_64& rng) {
+                   const DeltaWindowShape& shape, double max_warp, std::mt19937_64& rng) {
   std::uniform_int_distribution<int> lengths(shape.min_length, shape.max_length);
   std::uniform_real_distribution<double> unit(0.0, cumulative.back());
+  std::uniform_real_distribution<double> log_speed(-std::log1p(max_warp), std::log1p(max_warp));
   while (true) {
     const int length = lengths(rng);
     const double u = unit(rng);
-    const int clip = static_cast<int>(std::upper_bound(cumulative.begin(), cumulative.end(), u) -
-                                      cumulative.begin());
-    const int last_start =
-        clips[static_cast<size_t>(std::min(clip, static_cast<int>(clips.size()) - 1))]
-            .num_frames() -
-        window_frames(shape, length);
+    const double speed = max_warp > 0.0 ? std::exp(log_speed(rng)) : 1.0;
+    const int clip =
+        std::min<int>(static_cast<int>(std::upper_bound(cumulative.begin(), cumulative.end(), u) -
+                                       cumulative.begin()),
+                      static_cast<int>(clips.size()) - 1);
+    // The source frames the window spans, its last one included.
+    const int span = static_cast<int>(std::ceil((window_frames(shape, length) - 1) * speed - 1e-9));
+    const int last_start = clips[static_cast<size_t>(clip)].num_frames() - 1 - span;
     if (last_start < 0) continue;  // this clip is too short for this length; draw again
     std::uniform_int_distribution<int> starts(0, last_start);
-    return {std::min<int>(clip, static_cast<int>(clips.size()) - 1), starts(rng), length};
+    return {clip, starts(rng), length, speed};
   }
+}
+
+// The window's poses (context, gap, key) at its speed: between two source frames, their
+// interpolation (root lerp, joint slerp).
+std::vector<Pose> window_poses(const Clip& clip, const Window& w, const DeltaWindowShape& shape) {
+  const int count = window_frames(shape, w.length);
+  std::vector<Pose> poses;
+  poses.reserve(static_cast<size_t>(count));
+  const int last = clip.num_frames() - 1;
+  for (int i = 0; i < count; ++i) {
+    const double t = w.start + i * w.speed;
+    const int below = std::min(static_cast<int>(std::floor(t)), last);
+    const double fraction = t - below;
+    if (fraction < 1e-9 || below == last) {
+      poses.push_back(clip.frames[static_cast<size_t>(below)]);
+    } else {
+      poses.push_back(interpolate_pose(clip.frames[static_cast<size_t>(below)],
+                                       clip.frames[static_cast<size_t>(below + 1)], fraction));
+    }
+  }
+  return poses;
 }
 
 // `scored` > 0: at most that many gap frames of each window are scored, drawn without
@@ -94,10 +122,10 @@ Batch fill_batch(const std::vector<Clip>& clips, const std::vector<Window>& wind
   std::vector<double> point_weights(static_cast<size_t>(k));
   for (int i = 0; i < b; ++i) {
     const Window& w = windows[static_cast<size_t>(i)];
-    const std::vector<Pose>& frames = clips[static_cast<size_t>(w.clip)].frames;
-    const std::span<const Pose> context(frames.data() + w.start, shape.context_frames);
+    const std::vector<Pose> frames = window_poses(clips[static_cast<size_t>(w.clip)], w, shape);
+    const std::span<const Pose> context(frames.data(), shape.context_frames);
     const Pose& last = context.back();
-    const Pose& key = frames[static_cast<size_t>(w.start + shape.context_frames + w.length)];
+    const Pose& key = frames[static_cast<size_t>(shape.context_frames + w.length)];
     encode_window(shape, context, key, w.length, scratch.data());
     std::copy_n(scratch.data(), shape.input_size(),
                 input.data() + static_cast<size_t>(i) * shape.input_size());
@@ -114,7 +142,7 @@ Batch fill_batch(const std::vector<Clip>& clips, const std::vector<Window>& wind
       const Pose between = interpolate_pose(last, key, static_cast<double>(f) / (w.length + 1));
       encode_pose(between, frame, shape.length_unit, scratch.data());
       std::copy_n(scratch.data(), p, interp.data() + row * p);
-      encode_pose(frames[static_cast<size_t>(w.start + shape.context_frames + f - 1)], frame,
+      encode_pose(frames[static_cast<size_t>(shape.context_frames + f - 1)], frame,
                   shape.length_unit, scratch.data());
       std::copy_n(scratch.data(), p, truth.data() + row * p);
       control_point_weights(k, w.length, f, point_weights.data());
@@ -226,6 +254,7 @@ std::string options_key(const DeltaTrainOptions& o) {
   if (o.dropout > 0.0) added += fmt::format(" dropout {}", o.dropout);
   if (o.input_noise > 0.0) added += fmt::format(" noise {}", o.input_noise);
   if (o.difference_inputs) added += " differences";
+  if (o.time_warp > 0.0) added += fmt::format(" warp {}", o.time_warp);
   return fmt::format(
       "context {} points {} lengths {}-{} hidden {} steps {} batch {} lr {} warmup {} wd {} "
       "validation {}/{} seed {}{}",
@@ -271,6 +300,7 @@ std::string DeltaTrainOptions::validate() const {
   if (scored_frames < 0) return "scored frames must not be negative";
   if (!(dropout >= 0.0) || !(dropout < 1.0)) return "dropout must be in [0, 1)";
   if (!(input_noise >= 0.0) || !(input_noise <= 10.0)) return "input noise must be 0 to 10";
+  if (!(time_warp >= 0.0) || !(time_warp <= 1.0)) return "time warp must be 0 to 1";
   return {};
 }
 
@@ -458,7 +488,7 @@ DeltaTrainer::DeltaTrainer(const DeltaTrainOptions& options, std::vector<Clip> t
     std::mt19937_64 rng(options.seed ^ 0x5eed5eedULL);
     std::vector<Window> windows;
     for (int i = 0; i < 8192; ++i)
-      windows.push_back(draw_window(s.train, s.train_cumulative, s.shape, rng));
+      windows.push_back(draw_window(s.train, s.train_cumulative, s.shape, 0.0, rng));
     const Batch batch = fill_batch(s.train, windows, s.shape, 0, rng);
     const torch::Tensor input = s.network_input(batch.input);
     const torch::Tensor mean = input.mean(0);
@@ -491,7 +521,7 @@ DeltaTrainer::DeltaTrainer(const DeltaTrainOptions& options, std::vector<Clip> t
       std::mt19937_64 rng(options.seed ^ 0xa11da7e5ULL);
       std::vector<Window> windows;
       for (int i = 0; i < options.validation_windows; ++i) {
-        windows.push_back(draw_window(s.validation, cumulative, s.shape, rng));
+        windows.push_back(draw_window(s.validation, cumulative, s.shape, 0.0, rng));
         if (static_cast<int>(windows.size()) == 256 || i + 1 == options.validation_windows) {
           s.validation_batches.push_back(
               fill_batch(s.validation, windows, s.shape, options.scored_frames, rng));
@@ -535,7 +565,8 @@ void DeltaTrainer::train(const std::function<bool(const DeltaStepReport&)>& afte
     std::vector<Window> windows;
     windows.reserve(static_cast<size_t>(s.options.batch));
     for (int i = 0; i < s.options.batch; ++i)
-      windows.push_back(draw_window(s.train, s.train_cumulative, s.shape, rng));
+      windows.push_back(
+          draw_window(s.train, s.train_cumulative, s.shape, s.options.time_warp, rng));
     const Batch batch = fill_batch(s.train, windows, s.shape, s.options.scored_frames, rng);
     const double rate = s.learning_rate_at(s.step);
     for (auto& group : s.optimizer->param_groups()) {

@@ -158,14 +158,16 @@ TEST_F(DeltaTrainerCheckpoint, AResumedRunIsTheUninterruptedOne) {
   EXPECT_THROW(other_data.resume((dir_ / "none.ckpt").string()), Error);
 }
 
-// Dropout and input noise are drawn per step too, so a resumed run is still the uninterrupted
-// one; the exported model has just the linear layers and validation runs without either.
+// Dropout, input noise and time warping are drawn per step too, so a resumed run is still the
+// uninterrupted one; the exported model has just the linear layers and validation runs without
+// either.
 TEST_F(DeltaTrainerCheckpoint, DropoutAndInputNoiseResumeExactly) {
   train::DeltaTrainOptions options = small_options();
   options.steps = 20;
   options.validate_every = 10;
   options.dropout = 0.2;
   options.input_noise = 0.3;
+  options.time_warp = 0.25;
   const std::vector<Clip> clips = {swinging_clip(200, 0.0)};
   expect_resume_is_uninterrupted(options, clips);
   train::DeltaTrainer trainer(options, clips, clips);
@@ -177,11 +179,32 @@ TEST(DeltaTrainer, RegularisedTrainingStillLearns) {
   train::DeltaTrainOptions options = small_options();
   options.dropout = 0.1;
   options.input_noise = 0.1;
+  options.time_warp = 0.2;
   train::DeltaTrainer trainer(options, {swinging_clip(300, 0.0), swinging_clip(200, 1.0)},
                               {swinging_clip(150, 2.0)});
   const double interpolation = trainer.validation_loss();
   trainer.train({});
   EXPECT_LT(trainer.best_validation_loss(), 0.7 * interpolation);
+}
+
+// Each regulariser changes what is trained: none of them is silently a no-op.
+TEST(DeltaTrainer, EachRegulariserChangesTheTraining) {
+  auto trained_weights = [](const train::DeltaTrainOptions& options) {
+    train::DeltaTrainer trainer(options, {swinging_clip(300, 0.0)}, {});
+    trainer.train({});
+    return trainer.current_model().layers.back().weight;
+  };
+  train::DeltaTrainOptions plain = small_options();
+  plain.steps = 5;
+  const Eigen::MatrixXf reference = trained_weights(plain);
+  EXPECT_EQ((trained_weights(plain) - reference).cwiseAbs().maxCoeff(), 0.0f);
+  for (int which = 0; which < 3; ++which) {
+    train::DeltaTrainOptions options = plain;
+    if (which == 0) options.dropout = 0.2;
+    if (which == 1) options.input_noise = 0.2;
+    if (which == 2) options.time_warp = 0.3;
+    EXPECT_GT((trained_weights(options) - reference).cwiseAbs().maxCoeff(), 1e-6f) << which;
+  }
 }
 
 TEST(DeltaTrainer, BadOptionsAndDataAreNamed) {
@@ -198,6 +221,9 @@ TEST(DeltaTrainer, BadOptionsAndDataAreNamed) {
   EXPECT_THROW(train::DeltaTrainer(options, {swinging_clip(100, 0.0)}, {}), Error);
   options = small_options();
   options.input_noise = -0.1;
+  EXPECT_THROW(train::DeltaTrainer(options, {swinging_clip(100, 0.0)}, {}), Error);
+  options = small_options();
+  options.time_warp = 2.0;
   EXPECT_THROW(train::DeltaTrainer(options, {swinging_clip(100, 0.0)}, {}), Error);
 }
 

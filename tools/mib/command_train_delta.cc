@@ -239,6 +239,10 @@ void register_train_delta_command(CLI::App& app) {
       ->capture_default_str();
   command->add_flag("--difference-inputs", run.difference_inputs,
                     "Read the context as velocities and the key as its offset from the last pose");
+  command
+      ->add_option("--time-warp", run.time_warp,
+                   "Train on windows played up to 1+W times faster or slower (0: off)")
+      ->capture_default_str();
   command->add_option("--seed", run.seed, "Seed of the weights and the windows")
       ->capture_default_str();
   command->add_option("--threads", run.threads, "LibTorch threads")->capture_default_str();

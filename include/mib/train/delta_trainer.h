@@ -55,6 +55,11 @@ struct DeltaTrainOptions {
   // first layer to resolve from the poses themselves. A linear change of the input, folded into
   // the exported first layer, so the model file and the runtime are unchanged.
   bool difference_inputs = false;
+  // > 0: each training window plays its clip at a speed drawn log-uniformly in
+  // [1 / (1 + time_warp), 1 + time_warp], the poses between frames interpolated: the same
+  // performances a little faster or slower, more motion than the clips hold. Validation windows
+  // are never warped.
+  double time_warp = 0.0;
   std::uint64_t seed = 12345;
   int threads = 2;
 
