@@ -36,6 +36,27 @@ Quat read_6d(const double* in, const Quat& fallback) {
   return quat_align_hemisphere(Quat(m).normalized(), fallback);
 }
 
+// The global position of every joint in `frame`, divided by `length_unit` (3 per joint).
+void encode_global_positions(const Pose& pose, std::span<const int> parents,
+                             const GroundFrame& frame, double length_unit, double* out) {
+  const size_t n = static_cast<size_t>(pose.num_joints());
+  std::vector<Quat> rotation(n);
+  std::vector<Vec3> position(n);
+  const Quat to_ground = frame.yaw.conjugate();
+  for (size_t j = 0; j < n; ++j) {
+    const int parent = parents[j];
+    if (parent < 0) {
+      rotation[j] = to_ground * pose.rotations[j];
+      position[j] = to_ground * (pose.translations[j] - frame.origin);
+    } else {
+      const size_t p = static_cast<size_t>(parent);
+      rotation[j] = rotation[p] * pose.rotations[j];
+      position[j] = rotation[p] * pose.translations[j] + position[p];
+    }
+    for (int a = 0; a < 3; ++a) out[3 * j + static_cast<size_t>(a)] = position[j][a] / length_unit;
+  }
+}
+
 }  // namespace
 
 std::string DeltaWindowShape::validate() const {
@@ -68,16 +89,24 @@ void encode_pose(const Pose& pose, const GroundFrame& frame, double length_unit,
   for (int j = 1; j < pose.num_joints(); ++j) write_6d(pose.rotations[j], out + 3 + 6 * j);
 }
 
-void encode_window(const DeltaWindowShape& shape, std::span<const Pose> context, const Pose& target,
-                   int length, double* out) {
+void encode_window(const DeltaWindowShape& shape, std::span<const int> parents,
+                   std::span<const Pose> context, const Pose& target, int length, double* out) {
   const GroundFrame frame = ground_frame_of(context.back());
   const int size = shape.pose_size();
+  const int slots = shape.context_frames + 1;
   const size_t first = context.size() - static_cast<size_t>(shape.context_frames);
-  for (int f = 0; f < shape.context_frames; ++f) {
-    encode_pose(context[first + static_cast<size_t>(f)], frame, shape.length_unit, out + f * size);
+  auto pose_of = [&](int f) -> const Pose& {
+    return f < shape.context_frames ? context[first + static_cast<size_t>(f)] : target;
+  };
+  for (int f = 0; f < slots; ++f) encode_pose(pose_of(f), frame, shape.length_unit, out + f * size);
+  double* positions = out + slots * size;
+  if (shape.global_positions) {
+    for (int f = 0; f < slots; ++f) {
+      encode_global_positions(pose_of(f), parents, frame, shape.length_unit,
+                              positions + f * shape.positions_size());
+    }
   }
-  encode_pose(target, frame, shape.length_unit, out + shape.context_frames * size);
-  double* tail = out + (shape.context_frames + 1) * size;
+  double* tail = positions + slots * shape.positions_size();
   tail[0] = static_cast<double>(length) / shape.max_length;
   tail[1] = static_cast<double>(shape.min_length) / length;
 }

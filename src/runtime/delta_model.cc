@@ -12,7 +12,9 @@ namespace mib {
 namespace {
 
 constexpr char kDeltaMagic[8] = {'M', 'I', 'B', 'D', 'E', 'L', 'T', 'A'};
-constexpr uint32_t kDeltaFormatVersion = 1;
+// Version 2 added the input flags after the length unit; version 1 files (no flags) still load.
+constexpr uint32_t kDeltaFormatVersion = 2;
+constexpr int32_t kGlobalPositionsFlag = 1;
 constexpr size_t kDeltaHeaderSize = 8 + 4 + 8;  // magic, version, file size
 constexpr size_t kDeltaTrailerSize = 4;         // CRC-32 of everything before it
 constexpr uint32_t kMaxLayers = 64;
@@ -99,6 +101,7 @@ std::vector<uint8_t> serialize_delta_model(const DeltaModel& model) {
   w.i32(shape.min_length);
   w.i32(shape.max_length);
   w.f64(shape.length_unit);
+  w.i32(shape.global_positions ? kGlobalPositionsFlag : 0);
   for (size_t j = 0; j < model.joint_names.size(); ++j) {
     w.string(model.joint_names[j]);
     w.i32(model.parents[j]);
@@ -136,7 +139,7 @@ bool parse_delta_model(const uint8_t* data, size_t size, const std::string& name
   uint64_t declared = 0;
   header.u32(&version, "version");
   header.u64(&declared, "file size");
-  if (version != kDeltaFormatVersion) {
+  if (version < 1 || version > kDeltaFormatVersion) {
     return fail("unsupported format version " + std::to_string(version) + " (this build reads " +
                 std::to_string(kDeltaFormatVersion) + ")");
   }
@@ -159,6 +162,13 @@ bool parse_delta_model(const uint8_t* data, size_t size, const std::string& name
   read_int(r, &shape.min_length, "shortest gap");
   read_int(r, &shape.max_length, "longest gap");
   r.f64(&shape.length_unit, "length unit");
+  if (version >= 2) {
+    int flags = 0;
+    if (!read_int(r, &flags, "input flags")) return fail(r.error());
+    if ((flags & ~kGlobalPositionsFlag) != 0)
+      return fail("unknown input flags " + std::to_string(flags));
+    shape.global_positions = (flags & kGlobalPositionsFlag) != 0;
+  }
   if (!r.ok()) return fail(r.error());
   if (std::string e = shape.validate(); !e.empty()) return fail("inconsistent model: " + e);
   for (int j = 0; j < shape.num_joints; ++j) {
@@ -279,7 +289,8 @@ std::vector<std::vector<Pose>> DeltaInterpolator::in_between(
   Eigen::MatrixXd input(shape.input_size(), batch);
   for (Eigen::Index b = 0; b < batch; ++b) {
     const DeltaRequest& request = requests[static_cast<size_t>(b)];
-    encode_window(shape, request.context, *request.target, request.length, input.col(b).data());
+    encode_window(shape, model_.parents, request.context, *request.target, request.length,
+                  input.col(b).data());
   }
   Eigen::MatrixXf x = ((input.cast<float>().colwise() - model_.input_mean).array().colwise() /
                        model_.input_std.array())

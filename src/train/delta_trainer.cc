@@ -17,6 +17,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <span>
 #include <sstream>
 
 #include "mib/core/delta_window.h"
@@ -106,7 +107,8 @@ std::vector<Pose> window_poses(const Clip& clip, const Window& w, const DeltaWin
 // `scored` > 0: at most that many gap frames of each window are scored, drawn without
 // replacement from `rng` (an unbiased sample of the loss at a fraction of the cost of long gaps).
 Batch fill_batch(const std::vector<Clip>& clips, const std::vector<Window>& windows,
-                 const DeltaWindowShape& shape, int scored, std::mt19937_64& rng) {
+                 const DeltaWindowShape& shape, std::span<const int> parents, int scored,
+                 std::mt19937_64& rng) {
   const int b = static_cast<int>(windows.size());
   const int l = scored > 0 ? std::min(scored, shape.max_length) : shape.max_length;
   const int p = shape.pose_size();
@@ -126,7 +128,7 @@ Batch fill_batch(const std::vector<Clip>& clips, const std::vector<Window>& wind
     const std::span<const Pose> context(frames.data(), shape.context_frames);
     const Pose& last = context.back();
     const Pose& key = frames[static_cast<size_t>(shape.context_frames + w.length)];
-    encode_window(shape, context, key, w.length, scratch.data());
+    encode_window(shape, parents, context, key, w.length, scratch.data());
     std::copy_n(scratch.data(), shape.input_size(),
                 input.data() + static_cast<size_t>(i) * shape.input_size());
     const GroundFrame frame = ground_frame_of(last);
@@ -166,17 +168,22 @@ Batch fill_batch(const std::vector<Clip>& clips, const std::vector<Window>& wind
 }
 
 // DeltaTrainOptions::difference_inputs: raw inputs [B, input_size] (encode_window's layout) ->
-// the last context pose, the differences of consecutive context poses, and the key less the
-// last pose; the two length numbers as they are. Linear, so it folds into the first layer.
+// in each block of context + key slots (the poses; the global positions), the last context
+// slot, the differences of consecutive context slots, and the key less the last slot; the two
+// length numbers as they are. Linear, so it folds into the first layer.
 torch::Tensor difference_inputs(const DeltaWindowShape& shape, const torch::Tensor& raw) {
-  const int64_t p = shape.pose_size();
   const int64_t c = shape.context_frames;
-  auto slot = [&](int64_t i) { return raw.narrow(1, i * p, p); };
   std::vector<torch::Tensor> parts;
-  for (int64_t f = 0; f + 1 < c; ++f) parts.push_back(slot(f + 1) - slot(f));
-  parts.push_back(slot(c - 1));
-  parts.push_back(slot(c) - slot(c - 1));
-  parts.push_back(raw.narrow(1, (c + 1) * p, raw.size(1) - (c + 1) * p));
+  int64_t offset = 0;
+  for (const int64_t size : {int64_t{shape.pose_size()}, int64_t{shape.positions_size()}}) {
+    if (size == 0) continue;
+    auto slot = [&](int64_t i) { return raw.narrow(1, offset + i * size, size); };
+    for (int64_t f = 0; f + 1 < c; ++f) parts.push_back(slot(f + 1) - slot(f));
+    parts.push_back(slot(c - 1));
+    parts.push_back(slot(c) - slot(c - 1));
+    offset += (c + 1) * size;
+  }
+  parts.push_back(raw.narrow(1, offset, raw.size(1) - offset));
   return torch::cat(parts, 1);
 }
 
@@ -255,6 +262,7 @@ std::string options_key(const DeltaTrainOptions& o) {
   if (o.input_noise > 0.0) added += fmt::format(" noise {}", o.input_noise);
   if (o.difference_inputs) added += " differences";
   if (o.time_warp > 0.0) added += fmt::format(" warp {}", o.time_warp);
+  if (o.global_positions) added += " positions";
   return fmt::format(
       "context {} points {} lengths {}-{} hidden {} steps {} batch {} lr {} warmup {} wd {} "
       "validation {}/{} seed {}{}",
@@ -461,6 +469,7 @@ DeltaTrainer::DeltaTrainer(const DeltaTrainOptions& options, std::vector<Clip> t
   s.shape.control_points = options.control_points;
   s.shape.min_length = options.min_length;
   s.shape.max_length = options.max_length;
+  s.shape.global_positions = options.global_positions;
   // The length unit: the mean root height over the training frames.
   double height = 0.0;
   long long frames = 0;
@@ -489,7 +498,7 @@ DeltaTrainer::DeltaTrainer(const DeltaTrainOptions& options, std::vector<Clip> t
     std::vector<Window> windows;
     for (int i = 0; i < 8192; ++i)
       windows.push_back(draw_window(s.train, s.train_cumulative, s.shape, 0.0, rng));
-    const Batch batch = fill_batch(s.train, windows, s.shape, 0, rng);
+    const Batch batch = fill_batch(s.train, windows, s.shape, s.parents, 0, rng);
     const torch::Tensor input = s.network_input(batch.input);
     const torch::Tensor mean = input.mean(0);
     torch::Tensor std = input.std(0);
@@ -524,7 +533,7 @@ DeltaTrainer::DeltaTrainer(const DeltaTrainOptions& options, std::vector<Clip> t
         windows.push_back(draw_window(s.validation, cumulative, s.shape, 0.0, rng));
         if (static_cast<int>(windows.size()) == 256 || i + 1 == options.validation_windows) {
           s.validation_batches.push_back(
-              fill_batch(s.validation, windows, s.shape, options.scored_frames, rng));
+              fill_batch(s.validation, windows, s.shape, s.parents, options.scored_frames, rng));
           windows.clear();
         }
       }
@@ -567,7 +576,8 @@ void DeltaTrainer::train(const std::function<bool(const DeltaStepReport&)>& afte
     for (int i = 0; i < s.options.batch; ++i)
       windows.push_back(
           draw_window(s.train, s.train_cumulative, s.shape, s.options.time_warp, rng));
-    const Batch batch = fill_batch(s.train, windows, s.shape, s.options.scored_frames, rng);
+    const Batch batch =
+        fill_batch(s.train, windows, s.shape, s.parents, s.options.scored_frames, rng);
     const double rate = s.learning_rate_at(s.step);
     for (auto& group : s.optimizer->param_groups()) {
       static_cast<torch::optim::AdamWOptions&>(group.options()).lr(rate);

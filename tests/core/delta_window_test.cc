@@ -8,6 +8,7 @@
 #include <cmath>
 #include <vector>
 
+#include "mib/core/kinematics.h"
 #include "mib/core/pose_interpolation.h"
 #include "mib/core/rotation.h"
 #include "test_clips.h"
@@ -43,8 +44,9 @@ TEST(DeltaWindow, TheInputIsTheSameWhereverAndWhicheverWayTheCharacterStands) {
   const Clip other = moved(clip, 2.1, Vec3(300.0, 0.0, -120.0));
   std::vector<double> a(static_cast<size_t>(shape.input_size()));
   std::vector<double> b(a.size());
-  encode_window(shape, std::span<const Pose>(clip.frames.data(), 6), clip.frames[15], 9, a.data());
-  encode_window(shape, std::span<const Pose>(other.frames.data(), 6), other.frames[15], 9,
+  encode_window(shape, {}, std::span<const Pose>(clip.frames.data(), 6), clip.frames[15], 9,
+                a.data());
+  encode_window(shape, {}, std::span<const Pose>(other.frames.data(), 6), other.frames[15], 9,
                 b.data());
   for (size_t i = 0; i < a.size(); ++i) EXPECT_NEAR(a[i], b[i], 1e-9) << "input " << i;
   // The last context pose's root stands at the origin of its own frame; heights stay.
@@ -55,6 +57,46 @@ TEST(DeltaWindow, TheInputIsTheSameWhereverAndWhicheverWayTheCharacterStands) {
   // The length numbers.
   EXPECT_DOUBLE_EQ(a[a.size() - 2], 9.0 / 20.0);
   EXPECT_DOUBLE_EQ(a[a.size() - 1], 2.0 / 9.0);
+}
+
+std::vector<int> parents_of(const Skeleton& skeleton) {
+  std::vector<int> parents;
+  for (const Joint& joint : skeleton.joints()) parents.push_back(joint.parent);
+  return parents;
+}
+
+// With global positions the input grows by 3 numbers per joint and pose: the forward kinematics
+// of each pose in the last context pose's ground frame, as invariant as the rest.
+TEST(DeltaWindow, GlobalPositionsAreTheForwardKinematicsInTheGroundFrame) {
+  const Clip clip = test::make_random_clip(test::make_biped(), 20);
+  DeltaWindowShape shape = shape_for(clip);
+  const int plain_size = shape.input_size();
+  shape.global_positions = true;
+  const int j = shape.num_joints;
+  EXPECT_EQ(shape.input_size(), plain_size + (shape.context_frames + 1) * 3 * j);
+  const std::vector<int> parents = parents_of(clip.skeleton);
+  const Clip other = moved(clip, -1.2, Vec3(-50.0, 0.0, 80.0));
+  std::vector<double> a(static_cast<size_t>(shape.input_size()));
+  std::vector<double> b(a.size());
+  encode_window(shape, parents, std::span<const Pose>(clip.frames.data(), 6), clip.frames[15], 9,
+                a.data());
+  encode_window(shape, parents, std::span<const Pose>(other.frames.data(), 6), other.frames[15], 9,
+                b.data());
+  for (size_t i = 0; i < a.size(); ++i) EXPECT_NEAR(a[i], b[i], 1e-9) << "input " << i;
+  // The poses come first, as without positions; the key's positions are the last slot's.
+  const GroundFrame frame = ground_frame_of(clip.frames[5]);
+  const GlobalPose global = forward_kinematics(clip.skeleton, clip.frames[15]);
+  const size_t key = static_cast<size_t>((shape.context_frames + 1) * shape.pose_size() +
+                                         shape.context_frames * 3 * j);
+  for (int joint = 0; joint < j; ++joint) {
+    const Vec3 expected = frame.yaw.conjugate() *
+                          (global.positions[static_cast<size_t>(joint)] - frame.origin) / 90.0;
+    for (int axis = 0; axis < 3; ++axis) {
+      EXPECT_NEAR(a[key + static_cast<size_t>(3 * joint + axis)], expected[axis], 1e-9)
+          << "joint " << joint;
+    }
+  }
+  EXPECT_DOUBLE_EQ(a[a.size() - 2], 9.0 / 20.0);
 }
 
 TEST(DeltaWindow, NoCorrectionGivesTheInterpolationBack) {

@@ -10,6 +10,7 @@
 #include <random>
 
 #include "../core/test_clips.h"
+#include "mib/core/crc32.h"
 #include "mib/core/pose_interpolation.h"
 #include "test_support.h"
 
@@ -17,9 +18,11 @@ namespace mib {
 namespace {
 
 // A small model for `skeleton` with random weights (the last layer scaled by `last_scale`).
-DeltaModel random_model(const Skeleton& skeleton, float last_scale, unsigned seed = 3) {
+DeltaModel random_model(const Skeleton& skeleton, float last_scale, unsigned seed = 3,
+                        bool global_positions = false) {
   DeltaModel model;
   model.shape.num_joints = skeleton.num_joints();
+  model.shape.global_positions = global_positions;
   model.shape.context_frames = 3;
   model.shape.control_points = 4;
   model.shape.min_length = 2;
@@ -64,6 +67,46 @@ TEST_F(DeltaModelFile, RoundTripsExactly) {
   EXPECT_EQ(read.layers[1].weight, model.layers[1].weight);
   EXPECT_EQ(read.output_scale, model.output_scale);
   EXPECT_EQ(read.metadata_json, model.metadata_json);
+  EXPECT_FALSE(read.shape.global_positions);
+
+  const DeltaModel with_positions = random_model(test::make_biped(), 1.0f, 4, true);
+  ASSERT_TRUE(write_delta_model(path, with_positions, &error)) << error;
+  ASSERT_TRUE(read_delta_model(path, &read, &error)) << error;
+  EXPECT_TRUE(read.shape.global_positions);
+  EXPECT_EQ(read.layers[0].weight, with_positions.layers[0].weight);
+}
+
+// Version 1 files (session 15's, before the input flags) still load, as models without
+// global positions; unknown flags are refused.
+TEST_F(DeltaModelFile, VersionOneFilesLoadAndUnknownFlagsAreRefused) {
+  const DeltaModel model = random_model(test::make_biped(), 1.0f);
+  const std::vector<uint8_t> v2 = serialize_delta_model(model);
+  const size_t flags = 8 + 4 + 8 + 5 * 4 + 8;  // header, five counts, the length unit
+  auto resealed = [](std::vector<uint8_t> bytes) {
+    const uint64_t size = bytes.size();
+    for (int i = 0; i < 8; ++i)
+      bytes[12 + static_cast<size_t>(i)] = static_cast<uint8_t>(size >> (8 * i));
+    const uint32_t crc = crc32(bytes.data(), bytes.size() - 4);
+    for (int i = 0; i < 4; ++i)
+      bytes[bytes.size() - 4 + static_cast<size_t>(i)] = static_cast<uint8_t>(crc >> (8 * i));
+    return bytes;
+  };
+  std::vector<uint8_t> v1 = v2;
+  v1.erase(v1.begin() + static_cast<std::ptrdiff_t>(flags),
+           v1.begin() + static_cast<std::ptrdiff_t>(flags + 4));
+  v1[8] = 1;
+  v1 = resealed(v1);
+  DeltaModel read;
+  std::string error;
+  ASSERT_TRUE(parse_delta_model(v1.data(), v1.size(), "old.mibdelta", &read, &error)) << error;
+  EXPECT_FALSE(read.shape.global_positions);
+  EXPECT_EQ(read.layers[0].weight, model.layers[0].weight);
+
+  std::vector<uint8_t> unknown = v2;
+  unknown[flags] = 6;
+  unknown = resealed(unknown);
+  EXPECT_FALSE(parse_delta_model(unknown.data(), unknown.size(), "new.mibdelta", &read, &error));
+  EXPECT_NE(error.find("new.mibdelta: unknown input flags 6"), std::string::npos) << error;
 }
 
 TEST_F(DeltaModelFile, DamagedFilesAreRefusedWithTheirName) {

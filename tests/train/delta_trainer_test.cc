@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <tuple>
 
 #include "core/test_clips.h"
 #include "mib/core/pose_interpolation.h"
@@ -54,13 +55,14 @@ train::DeltaTrainOptions small_options() {
   return options;
 }
 
-// Both ways of reading the input; with differences the exported first layer has them folded in,
-// so the model file's network must still be the trained one.
-class DeltaTrainerInputs : public ::testing::TestWithParam<bool> {};
+// Every way of reading the input; with differences the exported first layer has them folded
+// in, so the model file's network must still be the trained one.
+class DeltaTrainerInputs : public ::testing::TestWithParam<std::tuple<bool, bool>> {};
 
 TEST_P(DeltaTrainerInputs, LearnsWhatInterpolationMisses) {
   train::DeltaTrainOptions options = small_options();
-  options.difference_inputs = GetParam();
+  options.difference_inputs = std::get<0>(GetParam());
+  options.global_positions = std::get<1>(GetParam());
   train::DeltaTrainer trainer(options, {swinging_clip(300, 0.0), swinging_clip(200, 1.0)},
                               {swinging_clip(150, 2.0)});
   const double interpolation = trainer.validation_loss();
@@ -94,7 +96,9 @@ TEST_P(DeltaTrainerInputs, LearnsWhatInterpolationMisses) {
   EXPECT_LT(model_error, 0.8 * interp_error);
 }
 
-INSTANTIATE_TEST_SUITE_P(PosesAndDifferences, DeltaTrainerInputs, ::testing::Bool());
+// (difference inputs, global positions)
+INSTANTIATE_TEST_SUITE_P(PosesDifferencesAndPositions, DeltaTrainerInputs,
+                         ::testing::Combine(::testing::Bool(), ::testing::Bool()));
 
 TEST(DeltaTrainer, ScoringAFewFramesOfEachGapLearnsToo) {
   train::DeltaTrainOptions options = small_options();

@@ -237,6 +237,8 @@ void register_train_delta_command(CLI::App& app) {
       ->add_option("--input-noise", run.input_noise,
                    "Gaussian noise on the normalised inputs in training (regularisation)")
       ->capture_default_str();
+  command->add_flag("--global-positions", run.global_positions,
+                    "Also read the joints' global positions (forward kinematics) of the poses");
   command->add_flag("--difference-inputs", run.difference_inputs,
                     "Read the context as velocities and the key as its offset from the last pose");
   command

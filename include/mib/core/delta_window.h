@@ -9,12 +9,15 @@
 //   [root position in the ground frame / length_unit (3),
 //    6-D rotation (the first two columns of the matrix) of the root in the ground frame and of
 //    every other joint's local rotation (6 per joint)],
-// delta_pose_size() numbers. The network's input is the context poses and the key, encoded, and two
-// numbers for n. Its output is a correction to the benchmark's interpolation (core/
-// pose_interpolation.h) at `control_points` evenly spaced times strictly inside the gap, zero at
-// both ends; a gap frame's correction is the piecewise-linear blend of those at its time
-// k / (n + 1). Decoding adds it to the interpolated pose's encoding and orthonormalises each 6-D
-// pair (Gram-Schmidt); joint translations other than the root's stay interpolated.
+// pose_size() numbers. The network's input is the context poses and the key, encoded, then (with
+// global_positions) the global positions of every joint of those poses in the ground frame
+// (divided by length_unit, 3 per joint, by forward kinematics through the parents and each pose's
+// own joint translations), then two numbers for n. Its output is a correction to the benchmark's
+// interpolation (core/ pose_interpolation.h) at `control_points` evenly spaced times strictly
+// inside the gap, zero at both ends; a gap frame's correction is the piecewise-linear blend of
+// those at its time k / (n + 1). Decoding adds it to the interpolated pose's encoding and
+// orthonormalises each 6-D pair (Gram-Schmidt); joint translations other than the root's stay
+// interpolated.
 #ifndef MIB_CORE_DELTA_WINDOW_H_
 #define MIB_CORE_DELTA_WINDOW_H_
 
@@ -35,9 +38,13 @@ struct DeltaWindowShape {
   int min_length = 5;       // gap lengths (frames) it was trained on
   int max_length = 45;
   double length_unit = 1.0;  // positions are divided by this (the data's mean root height)
+  // The input also holds the joints' global positions (what L2P measures; a network of dense
+  // layers would otherwise have to learn forward kinematics).
+  bool global_positions = false;
 
   int pose_size() const { return 3 + 6 * num_joints; }
-  int input_size() const { return (context_frames + 1) * pose_size() + 2; }
+  int positions_size() const { return global_positions ? 3 * num_joints : 0; }
+  int input_size() const { return (context_frames + 1) * (pose_size() + positions_size()) + 2; }
   int output_size() const { return control_points * pose_size(); }
   // Empty when every field is in range, else what is not.
   std::string validate() const;
@@ -58,9 +65,10 @@ void encode_pose(const Pose& pose, const GroundFrame& frame, double length_unit,
 
 // The network's input (shape.input_size() numbers, not normalised) for the last
 // shape.context_frames poses of `context` (which must hold at least that many), the key and the
-// gap length; the frame is the ground frame of context.back().
-void encode_window(const DeltaWindowShape& shape, std::span<const Pose> context, const Pose& target,
-                   int length, double* out);
+// gap length; the frame is the ground frame of context.back(). `parents` (each joint's, -1 for
+// the root, parents before children) is read only with shape.global_positions.
+void encode_window(const DeltaWindowShape& shape, std::span<const int> parents,
+                   std::span<const Pose> context, const Pose& target, int length, double* out);
 
 // The weight of each control point (shape.control_points numbers) at gap frame k (1..length).
 void control_point_weights(int control_points, int length, int k, double* weights);

@@ -60,6 +60,8 @@ struct DeltaTrainOptions {
   // performances a little faster or slower, more motion than the clips hold. Validation windows
   // are never warped.
   double time_warp = 0.0;
+  // The network also reads the joints' global positions (DeltaWindowShape::global_positions).
+  bool global_positions = false;
   std::uint64_t seed = 12345;
   int threads = 2;
 
