@@ -41,7 +41,7 @@ mib_add_cli_test(train_delta_mirror EXIT 0
   ARGS train-delta --train ${walker} --mirror --out cli_delta_mirror.mibdelta --force
        ${tiny_delta})
 mib_add_cli_test(train_delta_no_window EXIT 1
-  OUTPUT "no training clip has the 206 frames a window needs"
+  OUTPUT "no training clip has the 199 frames a window needs"
   ARGS train-delta --train ${walker} --out cli_delta_long.mibdelta --force
        --lengths 195,200 ${tiny_delta})
 mib_add_cli_test(eval_delta_model_missing EXIT 1
@@ -51,11 +51,13 @@ mib_add_cli_test(eval_delta_model_not_a_model EXIT 1
   OUTPUT "walker\\.bvh: not a mib residual interpolation model"
   ARGS eval --train ${walker} --test ${walker} --delta-model ${walker})
 
-# The regularisation and the difference inputs, and the model they export scored as any other.
+# Regularisation, and the inputs of session 15 (poses, no global positions; both on by default):
+# the model they export is scored as any other.
 mib_add_cli_test(train_delta_regularised EXIT 0
   OUTPUT "^mib: trained 20 steps; best validation loss [0-9.]+; model cli_delta_reg\\.mibdelta"
   ARGS train-delta --train ${walker} --validation ${walker} --out cli_delta_reg.mibdelta --force
-       ${tiny_delta} --dropout 0.1 --input-noise 0.2 --difference-inputs)
+       ${tiny_delta} --dropout 0.1 --input-noise 0.2 --no-difference-inputs
+       --no-global-positions --time-warp 0 --context 10)
 mib_add_cli_test(eval_delta_regularised_walker EXIT 0
   OUTPUT "^  cli_delta_reg \\(residual interpolation\\) +0\\.[0-9]+ +0\\.[0-9]+ +0\\.[0-9]+ +0\\.[0-9]+$"
   ARGS eval -q --train ${walker} --test ${walker} --baseline interp

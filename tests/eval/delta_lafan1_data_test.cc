@@ -40,8 +40,9 @@ TEST(DeltaLafan1, BeatsInterpolationOnTheValidationSubject) {
   for (const MethodResults& method : results.methods) by_name[method.name] = &method;
   const MethodResults& ours = *by_name.at("lafan1-delta");
   const MethodResults& baseline = *by_name.at("interp");
-  // Measured in session 15: RESULTS.md section 0o. The bounds leave a few per cent of room.
-  const std::map<int, double> l2p_ratio_bound = {{15, 0.75}, {30, 0.72}, {45, 0.73}};
+  // Measured in session 16 (0.545x / 0.561x / 0.603x): RESULTS.md section 0o. The bounds leave
+  // a few per cent of room.
+  const std::map<int, double> l2p_ratio_bound = {{15, 0.57}, {30, 0.59}, {45, 0.63}};
   for (const auto& [length, bound] : l2p_ratio_bound) {
     const double ratio =
         ours.overall.at(length).value("l2p") / baseline.overall.at(length).value("l2p");

@@ -200,6 +200,7 @@ TEST(DeltaTrainer, EachRegulariserChangesTheTraining) {
   };
   train::DeltaTrainOptions plain = small_options();
   plain.steps = 5;
+  plain.time_warp = 0.0;  // on by default
   const Eigen::MatrixXf reference = trained_weights(plain);
   EXPECT_EQ((trained_weights(plain) - reference).cwiseAbs().maxCoeff(), 0.0f);
   for (int which = 0; which < 3; ++which) {

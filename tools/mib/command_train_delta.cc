@@ -3,7 +3,7 @@
 //
 //   mib train-delta --train FILES/DIRS [--validation FILES/DIRS] [--splits] [--mirror] --out
 //   M.mibdelta
-//                   [--steps N] [--batch B] [--hidden 1024,1024,1024] [--lengths 5,45] ...
+//                   [--steps N] [--batch B] [--hidden 768,768,768] [--lengths 5,45] ...
 //                   [--resume | --force]
 //
 // The checkpoint is <out>.ckpt (saved every --checkpoint-minutes, on Ctrl-C and at the end) and
@@ -237,10 +237,12 @@ void register_train_delta_command(CLI::App& app) {
       ->add_option("--input-noise", run.input_noise,
                    "Gaussian noise on the normalised inputs in training (regularisation)")
       ->capture_default_str();
-  command->add_flag("--global-positions", run.global_positions,
-                    "Also read the joints' global positions (forward kinematics) of the poses");
-  command->add_flag("--difference-inputs", run.difference_inputs,
-                    "Read the context as velocities and the key as its offset from the last pose");
+  command->add_flag("--global-positions,!--no-global-positions", run.global_positions,
+                    "Also read the joints' global positions (forward kinematics) of the poses "
+                    "(default on)");
+  command->add_flag("--difference-inputs,!--no-difference-inputs", run.difference_inputs,
+                    "Read the context as velocities and the key as its offset from the last pose "
+                    "(default on)");
   command
       ->add_option("--time-warp", run.time_warp,
                    "Train on windows played up to 1+W times faster or slower (0: off)")

@@ -29,7 +29,9 @@
 namespace mib::train {
 
 struct DeltaTrainOptions {
-  int context_frames = 10;
+  // The defaults are the recipe of the shipped model (RESULTS.md section 0o): three context poses
+  // read as velocities, with global positions, time warping of 0.2.
+  int context_frames = 3;
   int control_points = 20;
   int min_length = 5;
   int max_length = 45;
@@ -54,14 +56,14 @@ struct DeltaTrainOptions {
   // motion a frame apart differs by a few hundredths of the poses' spread, too little for the
   // first layer to resolve from the poses themselves. A linear change of the input, folded into
   // the exported first layer, so the model file and the runtime are unchanged.
-  bool difference_inputs = false;
+  bool difference_inputs = true;
   // > 0: each training window plays its clip at a speed drawn log-uniformly in
   // [1 / (1 + time_warp), 1 + time_warp], the poses between frames interpolated: the same
   // performances a little faster or slower, more motion than the clips hold. Validation windows
   // are never warped.
-  double time_warp = 0.0;
+  double time_warp = 0.2;
   // The network also reads the joints' global positions (DeltaWindowShape::global_positions).
-  bool global_positions = false;
+  bool global_positions = true;
   std::uint64_t seed = 12345;
   int threads = 2;
 
