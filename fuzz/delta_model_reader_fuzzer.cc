@@ -33,11 +33,19 @@ const std::vector<uint8_t>& seed_file() {
     model.joint_names = {"Hips", "Spine", "Head"};
     model.parents = {-1, 0, 1};
     const int in = model.shape.input_size(), out = model.shape.output_size();
-    model.input_mean = Eigen::VectorXf::Zero(in);
-    model.input_std = Eigen::VectorXf::Ones(in);
-    model.layers.push_back({Eigen::MatrixXf::Constant(4, in, 0.01f), Eigen::VectorXf::Zero(4)});
-    model.layers.push_back({Eigen::MatrixXf::Constant(out, 4, 0.02f), Eigen::VectorXf::Zero(out)});
-    model.output_scale = Eigen::VectorXf::Ones(out);
+    // Two networks, their weights as float16: every part of the format.
+    for (int n = 0; n < 2; ++n) {
+      mib::DeltaNetwork network;
+      network.input_mean = Eigen::VectorXf::Zero(in);
+      network.input_std = Eigen::VectorXf::Ones(in);
+      network.layers.push_back(
+          {Eigen::MatrixXf::Constant(4, in, 0.01f * (n + 1)), Eigen::VectorXf::Zero(4)});
+      network.layers.push_back(
+          {Eigen::MatrixXf::Constant(out, 4, 0.02f), Eigen::VectorXf::Zero(out)});
+      network.output_scale = Eigen::VectorXf::Ones(out);
+      model.networks.push_back(std::move(network));
+    }
+    model.half_precision_weights = true;
     model.metadata_json = "{}";
     if (!mib::validate_delta_model(model).empty()) violated("the seed model is inconsistent");
     return mib::serialize_delta_model(model);

@@ -2,20 +2,26 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 
+#include "mib/core/mirror.h"
 #include "mib/offline/error.h"
+#include "mib/runtime/delta_mirror_average.h"
 
 namespace mib::eval {
 
-DeltaInBetweener::DeltaInBetweener(const std::string& path, const std::string& name) : path_(path) {
+DeltaInBetweener::DeltaInBetweener(const std::string& path, const std::string& name,
+                                   bool mirror_average)
+    : path_(path), mirror_average_(mirror_average) {
   DeltaModel model;
   std::string error;
   if (!read_delta_model(path, &model, &error)) throw Error(error);
   interpolator_ = std::make_unique<DeltaInterpolator>(std::move(model));
   const std::string base = name.empty() ? std::filesystem::path(path).stem().string() : name;
-  name_ = base + "-delta";
-  display_name_ = base + " (residual interpolation)";
+  name_ = base + "-delta" + (mirror_average ? "-mirrored" : "");
+  display_name_ = base + (mirror_average ? " (residual interpolation, mirror-averaged)"
+                                         : " (residual interpolation)");
 }
 
 void DeltaInBetweener::in_between(const InBetweenBatch& batch, std::vector<InBetweenAnswer>* out) {
@@ -24,6 +30,18 @@ void DeltaInBetweener::in_between(const InBetweenBatch& batch, std::vector<InBet
     if (std::string e = delta_skeleton_mismatch(model, *batch.skeleton); !e.empty()) {
       throw Error(path_ + ": not trained for this skeleton: " + e);
     }
+  }
+  std::optional<DeltaMirrorAverage> mirror;
+  if (mirror_average_) {
+    if (batch.skeleton == nullptr) throw Error(path_ + ": mirror averaging needs the skeleton");
+    MirrorMap map = mirror_map_from_names(*batch.skeleton);
+    bool paired = false;
+    for (size_t j = 0; j < map.size(); ++j) paired = paired || map[j] != static_cast<int>(j);
+    if (!paired) {
+      throw Error(path_ +
+                  ": mirror averaging: no left/right joint pairs in the skeleton's joint names");
+    }
+    mirror.emplace(*interpolator_, *batch.skeleton, std::move(map));
   }
   std::vector<DeltaRequest> requests;
   requests.reserve(batch.requests.size());
@@ -37,8 +55,9 @@ void DeltaInBetweener::in_between(const InBetweenBatch& batch, std::vector<InBet
   constexpr size_t kChunk = 256;
   for (size_t first = 0; first < requests.size(); first += kChunk) {
     const size_t count = std::min(kChunk, requests.size() - first);
+    const std::span<const DeltaRequest> chunk(requests.data() + first, count);
     std::vector<std::vector<Pose>> poses =
-        interpolator_->in_between(std::span<const DeltaRequest>(requests.data() + first, count));
+        mirror ? mirror->in_between(chunk) : interpolator_->in_between(chunk);
     for (size_t i = 0; i < count; ++i) {
       (*out)[first + i].poses = std::move(poses[i]);
       (*out)[first + i].arrival = *requests[first + i].target;

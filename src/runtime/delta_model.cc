@@ -6,15 +6,21 @@
 
 #include "byte_buffer.h"
 #include "mib/core/crc32.h"
+#include "mib/runtime/float16.h"
 #include "whole_file.h"
 
 namespace mib {
 namespace {
 
 constexpr char kDeltaMagic[8] = {'M', 'I', 'B', 'D', 'E', 'L', 'T', 'A'};
-// Version 2 added the input flags after the length unit; version 1 files (no flags) still load.
-constexpr uint32_t kDeltaFormatVersion = 2;
+// Version 2 added the input flags after the length unit; version 3 the weight encoding and the
+// network count after them (ensembles, float16 weights). Versions 1 and 2 (one float32 network)
+// still load.
+constexpr uint32_t kDeltaFormatVersion = 3;
 constexpr int32_t kGlobalPositionsFlag = 1;
+constexpr int32_t kFloat32Weights = 0;
+constexpr int32_t kFloat16Weights = 1;
+constexpr uint32_t kMaxNetworks = 16;
 constexpr size_t kDeltaHeaderSize = 8 + 4 + 8;  // magic, version, file size
 constexpr size_t kDeltaTrailerSize = 4;         // CRC-32 of everything before it
 constexpr uint32_t kMaxLayers = 64;
@@ -45,31 +51,21 @@ bool read_int(ByteReader& r, int* value, const char* what) {
 
 }  // namespace
 
-std::string validate_delta_model(const DeltaModel& model) {
-  const DeltaWindowShape& shape = model.shape;
-  if (std::string e = shape.validate(); !e.empty()) return e;
-  if (static_cast<int>(model.joint_names.size()) != shape.num_joints ||
-      model.parents.size() != model.joint_names.size()) {
-    return "joint list does not match the joint count";
-  }
-  for (size_t j = 0; j < model.parents.size(); ++j) {
-    const int parent = model.parents[j];
-    if (j == 0 ? parent != -1 : (parent < 0 || parent >= static_cast<int>(j))) {
-      return "joint " + std::to_string(j) + " has parent " + std::to_string(parent);
-    }
-  }
-  if (model.input_mean.size() != shape.input_size() ||
-      model.input_std.size() != shape.input_size()) {
+namespace {
+
+std::string validate_network(const DeltaWindowShape& shape, const DeltaNetwork& network) {
+  if (network.input_mean.size() != shape.input_size() ||
+      network.input_std.size() != shape.input_size()) {
     return "input normalisation is not " + std::to_string(shape.input_size()) + " long";
   }
-  if (!all_finite(model.input_mean) || !all_finite(model.input_std) ||
-      !(model.input_std.array() > 0.0f).all()) {
+  if (!all_finite(network.input_mean) || !all_finite(network.input_std) ||
+      !(network.input_std.array() > 0.0f).all()) {
     return "input normalisation not finite and positive";
   }
-  if (model.layers.empty()) return "no layers";
+  if (network.layers.empty()) return "no layers";
   Eigen::Index width = shape.input_size();
-  for (size_t l = 0; l < model.layers.size(); ++l) {
-    const DenseLayer& layer = model.layers[l];
+  for (size_t l = 0; l < network.layers.size(); ++l) {
+    const DenseLayer& layer = network.layers[l];
     if (layer.weight.cols() != width || layer.bias.size() != layer.weight.rows() ||
         layer.weight.rows() < 1) {
       return "layer " + std::to_string(l) + " has the wrong shape";
@@ -83,10 +79,89 @@ std::string validate_delta_model(const DeltaModel& model) {
     return "the last layer gives " + std::to_string(width) + " outputs, the window needs " +
            std::to_string(shape.output_size());
   }
-  if (model.output_scale.size() != width || !all_finite(model.output_scale)) {
+  if (network.output_scale.size() != width || !all_finite(network.output_scale)) {
     return "output scale is not " + std::to_string(width) + " finite numbers";
   }
   return {};
+}
+
+}  // namespace
+
+std::string validate_delta_model(const DeltaModel& model) {
+  const DeltaWindowShape& shape = model.shape;
+  if (std::string e = shape.validate(); !e.empty()) return e;
+  if (static_cast<int>(model.joint_names.size()) != shape.num_joints ||
+      model.parents.size() != model.joint_names.size()) {
+    return "joint list does not match the joint count";
+  }
+  for (size_t j = 0; j < model.parents.size(); ++j) {
+    const int parent = model.parents[j];
+    if (j == 0 ? parent != -1 : (parent < 0 || parent >= static_cast<int>(j))) {
+      return "joint " + std::to_string(j) + " has parent " + std::to_string(parent);
+    }
+  }
+  if (model.networks.empty() || model.networks.size() > kMaxNetworks) {
+    return std::to_string(model.networks.size()) + " networks (1 to " +
+           std::to_string(kMaxNetworks) + " expected)";
+  }
+  for (size_t n = 0; n < model.networks.size(); ++n) {
+    std::string e = validate_network(shape, model.networks[n]);
+    if (e.empty() && model.half_precision_weights) {
+      for (const DenseLayer& layer : model.networks[n].layers) {
+        if (layer.weight.cwiseAbs().maxCoeff() > 65504.0f) {
+          e = "weights beyond float16's range (store them as float32)";
+          break;
+        }
+      }
+    }
+    if (!e.empty())
+      return model.networks.size() == 1 ? e : "network " + std::to_string(n) + ": " + e;
+  }
+  return {};
+}
+
+bool combine_delta_models(const std::vector<DeltaModel>& members, DeltaModel* out,
+                          std::string* error) {
+  if (members.empty()) {
+    *error = "no models to combine";
+    return false;
+  }
+  const DeltaModel& first = members.front();
+  DeltaModel combined;
+  combined.shape = first.shape;
+  combined.joint_names = first.joint_names;
+  combined.parents = first.parents;
+  std::string metadata = "{\"ensemble\":[";
+  for (size_t m = 0; m < members.size(); ++m) {
+    const DeltaModel& member = members[m];
+    const DeltaWindowShape& a = member.shape;
+    const DeltaWindowShape& b = first.shape;
+    if (a.num_joints != b.num_joints || a.context_frames != b.context_frames ||
+        a.control_points != b.control_points || a.min_length != b.min_length ||
+        a.max_length != b.max_length ||
+        std::abs(a.length_unit - b.length_unit) > 1e-6 * b.length_unit ||
+        a.global_positions != b.global_positions) {
+      *error = "model " + std::to_string(m + 1) +
+               " reads or writes other windows than model 1 (context, control points, gap "
+               "lengths, length unit or input flags differ)";
+      return false;
+    }
+    if (member.joint_names != first.joint_names || member.parents != first.parents) {
+      *error = "model " + std::to_string(m + 1) + " has another skeleton than model 1";
+      return false;
+    }
+    combined.networks.insert(combined.networks.end(), member.networks.begin(),
+                             member.networks.end());
+    combined.half_precision_weights |= member.half_precision_weights;
+    metadata += (m > 0 ? "," : "") + (member.metadata_json.empty() ? "null" : member.metadata_json);
+  }
+  combined.metadata_json = metadata + "]}";
+  if (std::string e = validate_delta_model(combined); !e.empty()) {
+    *error = "the ensemble is inconsistent: " + e;
+    return false;
+  }
+  *out = std::move(combined);
+  return true;
 }
 
 std::vector<uint8_t> serialize_delta_model(const DeltaModel& model) {
@@ -102,22 +177,32 @@ std::vector<uint8_t> serialize_delta_model(const DeltaModel& model) {
   w.i32(shape.max_length);
   w.f64(shape.length_unit);
   w.i32(shape.global_positions ? kGlobalPositionsFlag : 0);
+  w.i32(model.half_precision_weights ? kFloat16Weights : kFloat32Weights);
+  w.u32(static_cast<uint32_t>(model.networks.size()));
   for (size_t j = 0; j < model.joint_names.size(); ++j) {
     w.string(model.joint_names[j]);
     w.i32(model.parents[j]);
   }
-  write_vector(w, model.input_mean);
-  write_vector(w, model.input_std);
-  w.u32(static_cast<uint32_t>(model.layers.size()));
-  for (const DenseLayer& layer : model.layers) {
-    w.u32(static_cast<uint32_t>(layer.weight.rows()));
-    w.u32(static_cast<uint32_t>(layer.weight.cols()));
-    for (Eigen::Index r = 0; r < layer.weight.rows(); ++r) {
-      for (Eigen::Index c = 0; c < layer.weight.cols(); ++c) w.f32(layer.weight(r, c));
+  for (const DeltaNetwork& network : model.networks) {
+    write_vector(w, network.input_mean);
+    write_vector(w, network.input_std);
+    w.u32(static_cast<uint32_t>(network.layers.size()));
+    for (const DenseLayer& layer : network.layers) {
+      w.u32(static_cast<uint32_t>(layer.weight.rows()));
+      w.u32(static_cast<uint32_t>(layer.weight.cols()));
+      for (Eigen::Index r = 0; r < layer.weight.rows(); ++r) {
+        for (Eigen::Index c = 0; c < layer.weight.cols(); ++c) {
+          if (model.half_precision_weights) {
+            w.u16(float_to_fp16(layer.weight(r, c)));
+          } else {
+            w.f32(layer.weight(r, c));
+          }
+        }
+      }
+      write_vector(w, layer.bias);
     }
-    write_vector(w, layer.bias);
+    write_vector(w, network.output_scale);
   }
-  write_vector(w, model.output_scale);
   w.string(model.metadata_json);
   w.patch_u64(8 + 4, w.size() + kDeltaTrailerSize);
   w.u32(crc32(w.bytes().data(), w.size()));
@@ -169,6 +254,20 @@ bool parse_delta_model(const uint8_t* data, size_t size, const std::string& name
       return fail("unknown input flags " + std::to_string(flags));
     shape.global_positions = (flags & kGlobalPositionsFlag) != 0;
   }
+  uint32_t networks = 1;
+  if (version >= 3) {
+    int encoding = 0;
+    if (!read_int(r, &encoding, "weight encoding") || !r.u32(&networks, "network count")) {
+      return fail(r.error());
+    }
+    if (encoding != kFloat32Weights && encoding != kFloat16Weights)
+      return fail("unknown weight encoding " + std::to_string(encoding));
+    parsed.half_precision_weights = encoding == kFloat16Weights;
+    if (networks < 1 || networks > kMaxNetworks) {
+      return fail("network count " + std::to_string(networks) + " is not 1 to " +
+                  std::to_string(kMaxNetworks));
+    }
+  }
   if (!r.ok()) return fail(r.error());
   if (std::string e = shape.validate(); !e.empty()) return fail("inconsistent model: " + e);
   for (int j = 0; j < shape.num_joints; ++j) {
@@ -180,35 +279,47 @@ bool parse_delta_model(const uint8_t* data, size_t size, const std::string& name
     parsed.joint_names.push_back(std::move(joint_name));
     parsed.parents.push_back(parent);
   }
-  if (!read_vector(r, &parsed.input_mean, "input mean") ||
-      !read_vector(r, &parsed.input_std, "input deviation")) {
-    return fail(r.error());
-  }
-  uint32_t layers = 0;
-  if (!r.u32(&layers, "layer count")) return fail(r.error());
-  if (layers < 1 || layers > kMaxLayers) {
-    return fail("layer count " + std::to_string(layers) + " is not 1 to " +
-                std::to_string(kMaxLayers));
-  }
-  for (uint32_t l = 0; l < layers; ++l) {
-    uint32_t rows = 0, cols = 0;
-    if (!r.u32(&rows, "layer rows") || !r.u32(&cols, "layer columns")) return fail(r.error());
-    if (rows == 0 || cols == 0 || static_cast<uint64_t>(rows) * cols > r.remaining() / 4) {
-      return fail("layer " + std::to_string(l) + " of " + std::to_string(rows) + " x " +
-                  std::to_string(cols) + " weights does not fit the file");
+  const uint64_t weight_bytes = parsed.half_precision_weights ? 2 : 4;
+  for (uint32_t n = 0; n < networks; ++n) {
+    DeltaNetwork network;
+    if (!read_vector(r, &network.input_mean, "input mean") ||
+        !read_vector(r, &network.input_std, "input deviation")) {
+      return fail(r.error());
     }
-    DenseLayer layer;
-    layer.weight.resize(rows, cols);
-    for (uint32_t i = 0; i < rows && r.ok(); ++i) {
-      for (uint32_t c = 0; c < cols; ++c) r.f32(&layer.weight(i, c), "weight");
+    uint32_t layers = 0;
+    if (!r.u32(&layers, "layer count")) return fail(r.error());
+    if (layers < 1 || layers > kMaxLayers) {
+      return fail("layer count " + std::to_string(layers) + " is not 1 to " +
+                  std::to_string(kMaxLayers));
     }
-    if (!read_vector(r, &layer.bias, "bias")) return fail(r.error());
-    parsed.layers.push_back(std::move(layer));
+    for (uint32_t l = 0; l < layers; ++l) {
+      uint32_t rows = 0, cols = 0;
+      if (!r.u32(&rows, "layer rows") || !r.u32(&cols, "layer columns")) return fail(r.error());
+      if (rows == 0 || cols == 0 ||
+          static_cast<uint64_t>(rows) * cols > r.remaining() / weight_bytes) {
+        return fail("layer " + std::to_string(l) + " of " + std::to_string(rows) + " x " +
+                    std::to_string(cols) + " weights does not fit the file");
+      }
+      DenseLayer layer;
+      layer.weight.resize(rows, cols);
+      for (uint32_t i = 0; i < rows && r.ok(); ++i) {
+        for (uint32_t c = 0; c < cols; ++c) {
+          if (parsed.half_precision_weights) {
+            uint16_t bits = 0;
+            r.u16(&bits, "weight");
+            layer.weight(i, c) = fp16_to_float(bits);
+          } else {
+            r.f32(&layer.weight(i, c), "weight");
+          }
+        }
+      }
+      if (!read_vector(r, &layer.bias, "bias")) return fail(r.error());
+      network.layers.push_back(std::move(layer));
+    }
+    if (!read_vector(r, &network.output_scale, "output scale")) return fail(r.error());
+    parsed.networks.push_back(std::move(network));
   }
-  if (!read_vector(r, &parsed.output_scale, "output scale") ||
-      !r.string(&parsed.metadata_json, "metadata")) {
-    return fail(r.error());
-  }
+  if (!r.string(&parsed.metadata_json, "metadata")) return fail(r.error());
   if (r.remaining() != 0) {
     return fail(std::to_string(r.remaining()) + " unexpected bytes before the checksum");
   }
@@ -292,25 +403,30 @@ std::vector<std::vector<Pose>> DeltaInterpolator::in_between(
     encode_window(shape, model_.parents, request.context, *request.target, request.length,
                   input.col(b).data());
   }
-  Eigen::MatrixXf x = ((input.cast<float>().colwise() - model_.input_mean).array().colwise() /
-                       model_.input_std.array())
-                          .matrix();
-  for (size_t l = 0; l < model_.layers.size(); ++l) {
-    const DenseLayer& layer = model_.layers[l];
-    Eigen::MatrixXf y = layer.weight * x;
-    y.colwise() += layer.bias;
-    if (l + 1 < model_.layers.size()) {
-      y = y.array().unaryExpr([](float v) { return v > 0.0f ? v : std::expm1(v); }).matrix();
+  const Eigen::MatrixXf raw = input.cast<float>();
+  Eigen::MatrixXf correction = Eigen::MatrixXf::Zero(shape.output_size(), batch);
+  for (const DeltaNetwork& network : model_.networks) {
+    Eigen::MatrixXf x =
+        ((raw.colwise() - network.input_mean).array().colwise() / network.input_std.array())
+            .matrix();
+    for (size_t l = 0; l < network.layers.size(); ++l) {
+      const DenseLayer& layer = network.layers[l];
+      Eigen::MatrixXf y = layer.weight * x;
+      y.colwise() += layer.bias;
+      if (l + 1 < network.layers.size()) {
+        y = y.array().unaryExpr([](float v) { return v > 0.0f ? v : std::expm1(v); }).matrix();
+      }
+      x = std::move(y);
     }
-    x = std::move(y);
+    correction += (x.array().colwise() * network.output_scale.array()).matrix();
   }
-  x.array().colwise() *= model_.output_scale.array();
+  correction /= static_cast<float>(model_.networks.size());
   std::vector<std::vector<Pose>> out;
   out.reserve(requests.size());
   for (Eigen::Index b = 0; b < batch; ++b) {
     const DeltaRequest& request = requests[static_cast<size_t>(b)];
     out.push_back(decode_window(shape, request.context.back(), *request.target, request.length,
-                                x.col(b).data()));
+                                correction.col(b).data()));
   }
   return out;
 }

@@ -263,6 +263,7 @@ std::string options_key(const DeltaTrainOptions& o) {
   if (o.difference_inputs) added += " differences";
   if (o.time_warp > 0.0) added += fmt::format(" warp {}", o.time_warp);
   if (o.global_positions) added += " positions";
+  if (o.weight_average > 0.0) added += fmt::format(" average {}", o.weight_average);
   return fmt::format(
       "context {} points {} lengths {}-{} hidden {} steps {} batch {} lr {} warmup {} wd {} "
       "validation {}/{} seed {}{}",
@@ -309,6 +310,8 @@ std::string DeltaTrainOptions::validate() const {
   if (!(dropout >= 0.0) || !(dropout < 1.0)) return "dropout must be in [0, 1)";
   if (!(input_noise >= 0.0) || !(input_noise <= 10.0)) return "input noise must be 0 to 10";
   if (!(time_warp >= 0.0) || !(time_warp <= 1.0)) return "time warp must be 0 to 1";
+  if (!(weight_average >= 0.0) || !(weight_average < 1.0))
+    return "weight average decay must be in [0, 1)";
   return {};
 }
 
@@ -330,6 +333,9 @@ struct DeltaTrainer::State {
   long long loss_count = 0;
   double best_validation = std::numeric_limits<double>::quiet_NaN();
   std::vector<torch::Tensor> best_parameters;  // copies, empty before the first validation
+  // The moving average of the weights (layer after layer, weight then bias); empty without
+  // weight averaging.
+  std::vector<torch::Tensor> averaged;
 
   double learning_rate_at(long long s) const {
     const double warm =
@@ -370,16 +376,53 @@ struct DeltaTrainer::State {
     return position + rotation;
   }
 
+  // The validation loss of the weights that are exported: the averaged ones with weight
+  // averaging (swapped into the network for the time and swapped back after).
   double validation_loss() {
     if (validation_batches.empty()) return std::numeric_limits<double>::quiet_NaN();
     torch::NoGradGuard no_grad;
+    std::vector<torch::Tensor> trained;
+    if (!averaged.empty()) {
+      trained = parameter_copies();
+      load_parameters(averaged);
+    }
     double sum = 0.0, count = 0.0;
     for (const Batch& batch : validation_batches) {
       const double n = static_cast<double>(batch.input.size(0));
       sum += loss_of(batch).item<double>() * n;
       count += n;
     }
+    if (!trained.empty()) load_parameters(trained);
     return sum / count;
+  }
+
+  void update_average() {
+    if (averaged.empty()) return;
+    torch::NoGradGuard no_grad;
+    const double decay = std::min(options.weight_average, (1.0 + static_cast<double>(step)) /
+                                                              (10.0 + static_cast<double>(step)));
+    size_t i = 0;
+    for (const torch::nn::Linear& layer : linear_layers(network)) {
+      for (const torch::Tensor* p : {&layer->weight, &layer->bias})
+        averaged[i++].mul_(decay).add_(p->detach(), 1.0 - decay);
+    }
+  }
+
+  void load_parameters(const std::vector<torch::Tensor>& values) {
+    torch::NoGradGuard no_grad;
+    size_t i = 0;
+    for (const torch::nn::Linear& layer : linear_layers(network)) {
+      layer->weight.copy_(values[i++]);
+      layer->bias.copy_(values[i++]);
+    }
+  }
+
+  // What current_model() exports and a validation keeps as the best.
+  std::vector<torch::Tensor> exported_parameters() const {
+    if (averaged.empty()) return parameter_copies();
+    std::vector<torch::Tensor> copies;
+    for (const torch::Tensor& t : averaged) copies.push_back(t.clone());
+    return copies;
   }
 
   DeltaModel model_from(const std::vector<torch::Tensor>& parameters) const {
@@ -387,9 +430,10 @@ struct DeltaTrainer::State {
     model.shape = shape;
     model.joint_names = joint_names;
     model.parents = parents;
-    model.input_mean = Eigen::Map<const Eigen::VectorXf>(
+    DeltaNetwork exported_network;
+    exported_network.input_mean = Eigen::Map<const Eigen::VectorXf>(
         input_mean.data(), static_cast<Eigen::Index>(input_mean.size()));
-    model.input_std = Eigen::Map<const Eigen::VectorXf>(
+    exported_network.input_std = Eigen::Map<const Eigen::VectorXf>(
         input_std.data(), static_cast<Eigen::Index>(input_std.size()));
     std::vector<torch::Tensor> exported = parameters;
     if (options.difference_inputs && exported.size() >= 2) {
@@ -401,10 +445,10 @@ struct DeltaTrainer::State {
       const torch::Tensor d_transposed = difference_inputs(shape, torch::eye(n));  // D^T
       exported[1] = exported[1] - torch::matmul(scaled, input_mean_t);
       exported[0] = torch::matmul(scaled, d_transposed.t());
-      model.input_mean = Eigen::VectorXf::Zero(n);
-      model.input_std = Eigen::VectorXf::Ones(n);
+      exported_network.input_mean = Eigen::VectorXf::Zero(n);
+      exported_network.input_std = Eigen::VectorXf::Ones(n);
     }
-    model.output_scale = Eigen::Map<const Eigen::VectorXf>(
+    exported_network.output_scale = Eigen::Map<const Eigen::VectorXf>(
         output_scale.data(), static_cast<Eigen::Index>(output_scale.size()));
     for (size_t i = 0; i + 1 < exported.size(); i += 2) {
       const torch::Tensor w = exported[i].contiguous();
@@ -414,8 +458,9 @@ struct DeltaTrainer::State {
           Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
               w.data_ptr<float>(), w.size(0), w.size(1));
       layer.bias = Eigen::Map<const Eigen::VectorXf>(bias.data_ptr<float>(), bias.size(0));
-      model.layers.push_back(std::move(layer));
+      exported_network.layers.push_back(std::move(layer));
     }
+    model.networks.push_back(std::move(exported_network));
     nlohmann::json meta;
     meta["trainer"] = "mib train-delta";
     meta["options"] = options_key(options);
@@ -540,6 +585,7 @@ DeltaTrainer::DeltaTrainer(const DeltaTrainOptions& options, std::vector<Clip> t
     }
   }
   s.network = make_network(s.shape, options.hidden, options.dropout);
+  if (options.weight_average > 0.0) s.averaged = s.parameter_copies();
   s.optimizer = std::make_unique<torch::optim::AdamW>(
       s.network->parameters(),
       torch::optim::AdamWOptions(options.learning_rate).weight_decay(options.weight_decay));
@@ -594,6 +640,7 @@ void DeltaTrainer::train(const std::function<bool(const DeltaStepReport&)>& afte
     }
     loss.backward();
     s.optimizer->step();
+    s.update_average();
     ++s.step;
     s.loss_sum += value;
     ++s.loss_count;
@@ -612,7 +659,7 @@ void DeltaTrainer::train(const std::function<bool(const DeltaStepReport&)>& afte
       if (s.best_parameters.empty() || !std::isfinite(validation) ||
           !(validation >= s.best_validation)) {
         s.best_validation = validation;
-        s.best_parameters = s.parameter_copies();
+        s.best_parameters = s.exported_parameters();
         report.best = true;
       }
       s.loss_sum = 0.0;
@@ -623,7 +670,7 @@ void DeltaTrainer::train(const std::function<bool(const DeltaStepReport&)>& afte
 }
 
 DeltaModel DeltaTrainer::current_model() const {
-  return state_->model_from(state_->parameter_copies());
+  return state_->model_from(state_->exported_parameters());
 }
 
 DeltaModel DeltaTrainer::best_model() const {
@@ -654,6 +701,10 @@ void DeltaTrainer::save_checkpoint(const std::string& path) const {
       archive.write("best_" + std::to_string(i), s.best_parameters[i], true);
     }
     archive.write("best_count", c10::IValue(static_cast<int64_t>(s.best_parameters.size())));
+    for (size_t i = 0; i < s.averaged.size(); ++i) {
+      archive.write("average_" + std::to_string(i), s.averaged[i], true);
+    }
+    archive.write("average_count", c10::IValue(static_cast<int64_t>(s.averaged.size())));
     archive.save_to(bytes);
   } catch (const c10::Error& e) {
     throw Error(
@@ -711,6 +762,15 @@ void DeltaTrainer::resume(const std::string& path) {
       torch::Tensor t;
       archive.read("best_" + std::to_string(i), t, true);
       s.best_parameters.push_back(t);
+    }
+    // Checkpoints from before weight averaging have no "average_count" (and no average).
+    const int64_t averages = archive.try_read("average_count", value) ? value.toInt() : 0;
+    if (averages != static_cast<int64_t>(s.averaged.size())) {
+      throw Error(fmt::format("{}: damaged checkpoint: {} averaged tensors, {} expected", path,
+                              averages, s.averaged.size()));
+    }
+    for (int64_t i = 0; i < averages; ++i) {
+      archive.read("average_" + std::to_string(i), s.averaged[static_cast<size_t>(i)], true);
     }
   } catch (const c10::Error& e) {
     throw Error(fmt::format("{}: damaged checkpoint: {}", path, e.what_without_backtrace()));

@@ -40,6 +40,7 @@ mib_add_cli_test(train_delta_mirror EXIT 0
   OUTPUT "^mib: 2 training clips, 0 validation clips; [0-9]+ parameters$"
   ARGS train-delta --train ${walker} --mirror --out cli_delta_mirror.mibdelta --force
        ${tiny_delta})
+set_tests_properties(cli_train_delta_mirror PROPERTIES FIXTURES_SETUP delta_mirror)
 mib_add_cli_test(train_delta_no_window EXIT 1
   OUTPUT "no training clip has the 199 frames a window needs"
   ARGS train-delta --train ${walker} --out cli_delta_long.mibdelta --force
@@ -56,7 +57,7 @@ mib_add_cli_test(eval_delta_model_not_a_model EXIT 1
 mib_add_cli_test(train_delta_regularised EXIT 0
   OUTPUT "^mib: trained 20 steps; best validation loss [0-9.]+; model cli_delta_reg\\.mibdelta"
   ARGS train-delta --train ${walker} --validation ${walker} --out cli_delta_reg.mibdelta --force
-       ${tiny_delta} --dropout 0.1 --input-noise 0.2 --no-difference-inputs
+       ${tiny_delta} --dropout 0.1 --input-noise 0.2 --weight-average 0.9 --no-difference-inputs
        --no-global-positions --time-warp 0 --context 10)
 mib_add_cli_test(eval_delta_regularised_walker EXIT 0
   OUTPUT "^  cli_delta_reg \\(residual interpolation\\) +0\\.[0-9]+ +0\\.[0-9]+ +0\\.[0-9]+ +0\\.[0-9]+$"
@@ -68,3 +69,29 @@ mib_add_cli_test(train_delta_bad_dropout EXIT 1
   OUTPUT "dropout must be in .0, 1."
   ARGS train-delta --train ${walker} --out cli_delta_bad.mibdelta --force ${tiny_delta}
        --dropout 1.5)
+
+# Ensembles (mib combine-delta) and mirror averaging: two models as one file of float16 weights,
+# scored with each window also mirrored.
+mib_add_cli_test(combine_delta EXIT 0
+  OUTPUT "^cli_delta_ensemble\\.mibdelta: 2 networks, float16 weights, [0-9.]+ MB$"
+  ARGS combine-delta cli_delta.mibdelta cli_delta_mirror.mibdelta --half
+       --out cli_delta_ensemble.mibdelta --force)
+mib_add_cli_test(eval_delta_ensemble_mirrored EXIT 0
+  OUTPUT "  cli_delta_ensemble \\(residual interpolation, mirror-averaged\\) +0\\.[0-9]+ +0\\.[0-9]+"
+  ARGS eval -q --train ${walker} --test ${walker} --delta-model cli_delta_ensemble.mibdelta
+       --delta-mirror-average)
+mib_add_cli_test(combine_delta_refuses_to_overwrite EXIT 1
+  OUTPUT "cli_delta_ensemble\\.mibdelta exists: pass --force to replace it"
+  ARGS combine-delta cli_delta.mibdelta --out cli_delta_ensemble.mibdelta)
+mib_add_cli_test(combine_delta_other_windows EXIT 1
+  OUTPUT "model 2 reads or writes other windows than model 1.*cli_delta\\.mibdelta, cli_delta_reg\\.mibdelta"
+  ARGS combine-delta cli_delta.mibdelta cli_delta_reg.mibdelta --out cli_delta_bad.mibdelta)
+mib_add_cli_test(eval_delta_mirror_average_without_model EXIT 1
+  OUTPUT "--delta-mirror-average: give the residual interpolation models"
+  ARGS eval --train ${walker} --test ${walker} --baseline interp --delta-mirror-average)
+set_tests_properties(cli_combine_delta PROPERTIES FIXTURES_SETUP delta_ensemble
+                     FIXTURES_REQUIRED "delta_trained;delta_mirror")
+set_tests_properties(cli_eval_delta_ensemble_mirrored cli_combine_delta_refuses_to_overwrite
+                     PROPERTIES FIXTURES_REQUIRED delta_ensemble)
+set_tests_properties(cli_combine_delta_other_windows
+                     PROPERTIES FIXTURES_REQUIRED "delta_trained;delta_regularised")

@@ -1,5 +1,6 @@
 // The residual interpolation model (runtime/delta_model.h): its file round trip and the errors a
-// damaged or mismatched file gives, and the network's pass.
+// damaged or mismatched file gives, the network's pass, and mirror averaging
+// (runtime/delta_mirror_average.h).
 #include "mib/runtime/delta_model.h"
 
 #include <gtest/gtest.h>
@@ -11,7 +12,9 @@
 
 #include "../core/test_clips.h"
 #include "mib/core/crc32.h"
+#include "mib/core/mirror.h"
 #include "mib/core/pose_interpolation.h"
+#include "mib/runtime/delta_mirror_average.h"
 #include "test_support.h"
 
 namespace mib {
@@ -40,11 +43,13 @@ DeltaModel random_model(const Skeleton& skeleton, float last_scale, unsigned see
     return m;
   };
   const int in = model.shape.input_size(), out = model.shape.output_size();
-  model.input_mean = Eigen::VectorXf::Zero(in);
-  model.input_std = Eigen::VectorXf::Ones(in);
-  model.layers.push_back({random(16, in), random(16, 1).col(0)});
-  model.layers.push_back({last_scale * random(out, 16), last_scale * random(out, 1).col(0)});
-  model.output_scale = Eigen::VectorXf::Constant(out, 0.5f);
+  DeltaNetwork network;
+  network.input_mean = Eigen::VectorXf::Zero(in);
+  network.input_std = Eigen::VectorXf::Ones(in);
+  network.layers.push_back({random(16, in), random(16, 1).col(0)});
+  network.layers.push_back({last_scale * random(out, 16), last_scale * random(out, 1).col(0)});
+  network.output_scale = Eigen::VectorXf::Constant(out, 0.5f);
+  model.networks.push_back(std::move(network));
   model.metadata_json = R"({"trainer":"test"})";
   return model;
 }
@@ -63,9 +68,11 @@ TEST_F(DeltaModelFile, RoundTripsExactly) {
   EXPECT_EQ(read.parents, model.parents);
   EXPECT_EQ(read.shape.max_length, 12);
   EXPECT_DOUBLE_EQ(read.shape.length_unit, 90.0);
-  ASSERT_EQ(read.layers.size(), 2u);
-  EXPECT_EQ(read.layers[1].weight, model.layers[1].weight);
-  EXPECT_EQ(read.output_scale, model.output_scale);
+  ASSERT_EQ(read.networks.size(), 1u);
+  ASSERT_EQ(read.networks[0].layers.size(), 2u);
+  EXPECT_EQ(read.networks[0].layers[1].weight, model.networks[0].layers[1].weight);
+  EXPECT_EQ(read.networks[0].output_scale, model.networks[0].output_scale);
+  EXPECT_FALSE(read.half_precision_weights);
   EXPECT_EQ(read.metadata_json, model.metadata_json);
   EXPECT_FALSE(read.shape.global_positions);
 
@@ -73,15 +80,17 @@ TEST_F(DeltaModelFile, RoundTripsExactly) {
   ASSERT_TRUE(write_delta_model(path, with_positions, &error)) << error;
   ASSERT_TRUE(read_delta_model(path, &read, &error)) << error;
   EXPECT_TRUE(read.shape.global_positions);
-  EXPECT_EQ(read.layers[0].weight, with_positions.layers[0].weight);
+  EXPECT_EQ(read.networks[0].layers[0].weight, with_positions.networks[0].layers[0].weight);
 }
 
 // Version 1 files (session 15's, before the input flags) still load, as models without
-// global positions; unknown flags are refused.
-TEST_F(DeltaModelFile, VersionOneFilesLoadAndUnknownFlagsAreRefused) {
+// global positions, and version 2 files (before the weight encoding and the network count) as one
+// float32 network; unknown flags and encodings are refused.
+TEST_F(DeltaModelFile, OlderVersionsLoadAndUnknownFieldsAreRefused) {
   const DeltaModel model = random_model(test::make_biped(), 1.0f);
-  const std::vector<uint8_t> v2 = serialize_delta_model(model);
+  const std::vector<uint8_t> v3 = serialize_delta_model(model);
   const size_t flags = 8 + 4 + 8 + 5 * 4 + 8;  // header, five counts, the length unit
+  const size_t encoding = flags + 4;           // then the network count, then the joints
   auto resealed = [](std::vector<uint8_t> bytes) {
     const uint64_t size = bytes.size();
     for (int i = 0; i < 8; ++i)
@@ -91,22 +100,123 @@ TEST_F(DeltaModelFile, VersionOneFilesLoadAndUnknownFlagsAreRefused) {
       bytes[bytes.size() - 4 + static_cast<size_t>(i)] = static_cast<uint8_t>(crc >> (8 * i));
     return bytes;
   };
-  std::vector<uint8_t> v1 = v2;
-  v1.erase(v1.begin() + static_cast<std::ptrdiff_t>(flags),
-           v1.begin() + static_cast<std::ptrdiff_t>(flags + 4));
-  v1[8] = 1;
-  v1 = resealed(v1);
+  auto older = [&](uint8_t version, size_t from) {
+    std::vector<uint8_t> bytes = v3;
+    bytes.erase(bytes.begin() + static_cast<std::ptrdiff_t>(from),
+                bytes.begin() + static_cast<std::ptrdiff_t>(encoding + 8));
+    bytes[8] = version;
+    return resealed(bytes);
+  };
   DeltaModel read;
   std::string error;
-  ASSERT_TRUE(parse_delta_model(v1.data(), v1.size(), "old.mibdelta", &read, &error)) << error;
-  EXPECT_FALSE(read.shape.global_positions);
-  EXPECT_EQ(read.layers[0].weight, model.layers[0].weight);
+  for (const auto& [version, bytes] : {std::pair{1, older(1, flags)}, {2, older(2, encoding)}}) {
+    ASSERT_TRUE(parse_delta_model(bytes.data(), bytes.size(), "old.mibdelta", &read, &error))
+        << version << ": " << error;
+    EXPECT_FALSE(read.shape.global_positions);
+    ASSERT_EQ(read.networks.size(), 1u);
+    EXPECT_EQ(read.networks[0].layers[0].weight, model.networks[0].layers[0].weight);
+  }
 
-  std::vector<uint8_t> unknown = v2;
+  std::vector<uint8_t> unknown = v3;
   unknown[flags] = 6;
   unknown = resealed(unknown);
   EXPECT_FALSE(parse_delta_model(unknown.data(), unknown.size(), "new.mibdelta", &read, &error));
   EXPECT_NE(error.find("new.mibdelta: unknown input flags 6"), std::string::npos) << error;
+  unknown = v3;
+  unknown[encoding] = 2;
+  unknown = resealed(unknown);
+  EXPECT_FALSE(parse_delta_model(unknown.data(), unknown.size(), "new.mibdelta", &read, &error));
+  EXPECT_NE(error.find("unknown weight encoding 2"), std::string::npos) << error;
+  unknown = v3;
+  unknown[encoding + 4] = 0;
+  unknown = resealed(unknown);
+  EXPECT_FALSE(parse_delta_model(unknown.data(), unknown.size(), "new.mibdelta", &read, &error));
+  EXPECT_NE(error.find("network count 0"), std::string::npos) << error;
+}
+
+// Float16 weights: half the file, the weights rounded once, the corrections nearly the same.
+TEST_F(DeltaModelFile, HalfPrecisionWeightsRoundOnce) {
+  const DeltaModel model = random_model(test::make_biped(), 1.0f, 8, true);
+  DeltaModel half = model;
+  half.half_precision_weights = true;
+  const std::string path = (dir_ / "half.mibdelta").string();
+  std::string error;
+  ASSERT_TRUE(write_delta_model(path, half, &error)) << error;
+  EXPECT_LT(static_cast<double>(std::filesystem::file_size(path)),
+            0.65 * static_cast<double>(serialize_delta_model(model).size()));
+  DeltaModel read;
+  ASSERT_TRUE(read_delta_model(path, &read, &error)) << error;
+  EXPECT_TRUE(read.half_precision_weights);
+  const Eigen::MatrixXf& original = model.networks[0].layers[0].weight;
+  const Eigen::MatrixXf& rounded = read.networks[0].layers[0].weight;
+  EXPECT_GT((rounded - original).cwiseAbs().maxCoeff(), 0.0f);
+  EXPECT_LE((rounded - original).cwiseAbs().maxCoeff(), 1e-3f * original.cwiseAbs().maxCoeff());
+  EXPECT_EQ(read.networks[0].layers[0].bias, model.networks[0].layers[0].bias);
+  // Written again, the rounded weights are exact.
+  ASSERT_TRUE(write_delta_model(path, read, &error)) << error;
+  DeltaModel again;
+  ASSERT_TRUE(read_delta_model(path, &again, &error)) << error;
+  EXPECT_EQ(again.networks[0].layers[0].weight, rounded);
+
+  const Clip clip = test::make_random_clip(test::make_biped(), 30);
+  const DeltaRequest request{std::span<const Pose>(clip.frames.data(), 5), &clip.frames[16], 11};
+  const auto full = DeltaInterpolator(model).in_between({&request, 1})[0];
+  const auto from_half = DeltaInterpolator(read).in_between({&request, 1})[0];
+  for (size_t f = 0; f < full.size(); ++f) {
+    const Pose plain =
+        interpolate_pose(clip.frames[4], clip.frames[16], static_cast<double>(f + 1) / 12.0);
+    const double correction = (full[f].translations[0] - plain.translations[0]).norm();
+    EXPECT_LT((full[f].translations[0] - from_half[f].translations[0]).norm(), 3e-3 * correction)
+        << f << " of a correction of " << correction;
+  }
+  DeltaModel huge = model;
+  huge.half_precision_weights = true;
+  huge.networks[0].layers[0].weight(0, 0) = 1e5f;
+  EXPECT_FALSE(write_delta_model(path, huge, &error));
+  EXPECT_NE(error.find("float16"), std::string::npos) << error;
+}
+
+// An ensemble's correction is the mean of its networks': with a network that corrects nothing,
+// half of the other's (the root translation is linear in the correction).
+TEST(DeltaEnsemble, AveragesTheCorrectionsOfItsNetworks) {
+  const Skeleton skeleton = test::make_biped();
+  const DeltaModel a = random_model(skeleton, 1.0f, 5, true);
+  const DeltaModel zero = random_model(skeleton, 0.0f, 6, true);
+  DeltaModel both;
+  std::string error;
+  ASSERT_TRUE(combine_delta_models({a, zero}, &both, &error)) << error;
+  ASSERT_EQ(both.networks.size(), 2u);
+  EXPECT_NE(both.metadata_json.find(R"({"ensemble":[{"trainer":"test"},{"trainer":"test"}]})"),
+            std::string::npos)
+      << both.metadata_json;
+  const Clip clip = test::make_random_clip(skeleton, 30);
+  const DeltaRequest request{std::span<const Pose>(clip.frames.data(), 5), &clip.frames[16], 11};
+  const auto of_a = DeltaInterpolator(a).in_between({&request, 1})[0];
+  const auto of_both = DeltaInterpolator(both).in_between({&request, 1})[0];
+  for (int k = 1; k <= 11; ++k) {
+    const Pose plain = interpolate_pose(clip.frames[4], clip.frames[16], k / 12.0);
+    const Vec3 expected =
+        0.5 * (of_a[static_cast<size_t>(k - 1)].translations[0] + plain.translations[0]);
+    EXPECT_LT((of_both[static_cast<size_t>(k - 1)].translations[0] - expected).norm(), 1e-4) << k;
+  }
+  EXPECT_GT((of_a[5].translations[0] - of_both[5].translations[0]).norm(), 1e-3);
+}
+
+TEST(DeltaEnsemble, RefusesMembersOfOtherWindowsOrSkeletons) {
+  const Skeleton skeleton = test::make_biped();
+  const DeltaModel a = random_model(skeleton, 1.0f);
+  DeltaModel other_windows = random_model(skeleton, 1.0f, 4, true);
+  DeltaModel out;
+  std::string error;
+  EXPECT_FALSE(combine_delta_models({a, other_windows}, &out, &error));
+  EXPECT_NE(error.find("model 2 reads or writes other windows"), std::string::npos) << error;
+  DeltaModel other_skeleton = random_model(skeleton, 1.0f);
+  other_skeleton.joint_names[2] = "Neck";
+  EXPECT_FALSE(combine_delta_models({a, other_skeleton}, &out, &error));
+  EXPECT_NE(error.find("model 2 has another skeleton"), std::string::npos) << error;
+  EXPECT_FALSE(combine_delta_models({}, &out, &error));
+  EXPECT_FALSE(combine_delta_models(std::vector<DeltaModel>(17, a), &out, &error));
+  EXPECT_NE(error.find("17 networks"), std::string::npos) << error;
 }
 
 TEST_F(DeltaModelFile, DamagedFilesAreRefusedWithTheirName) {
@@ -133,12 +243,12 @@ TEST_F(DeltaModelFile, AnInconsistentModelIsNotWrittenAndTheOldFileStays) {
   ASSERT_TRUE(write_delta_model(path, random_model(test::make_biped(), 1.0f), &error));
   const auto size = std::filesystem::file_size(path);
   DeltaModel broken = random_model(test::make_biped(), 1.0f);
-  broken.output_scale.resize(3);
+  broken.networks[0].output_scale.resize(3);
   EXPECT_FALSE(write_delta_model(path, broken, &error));
   EXPECT_NE(error.find("output scale"), std::string::npos) << error;
   EXPECT_EQ(std::filesystem::file_size(path), size);
   broken = random_model(test::make_biped(), 1.0f);
-  broken.input_std[4] = 0.0f;
+  broken.networks[0].input_std[4] = 0.0f;
   EXPECT_NE(validate_delta_model(broken).find("normalisation"), std::string::npos);
   broken = random_model(test::make_biped(), 1.0f);
   broken.parents[3] = 7;
@@ -199,6 +309,82 @@ TEST(DeltaInterpolator, RequestsItCannotServeSayWhy) {
   EXPECT_NE(delta_skeleton_mismatch(network.model(), other).find("joint 2 is Neck"),
             std::string::npos);
   EXPECT_EQ(delta_skeleton_mismatch(network.model(), clip.skeleton), "");
+}
+
+// The largest difference of two gaps' root translations (relative to the skeleton's size) and
+// local rotations (as quaternion distance, either sign).
+double gap_difference(const std::vector<Pose>& a, const std::vector<Pose>& b) {
+  double worst = 0.0;
+  for (size_t f = 0; f < a.size(); ++f) {
+    worst = std::max(worst, (a[f].translations[0] - b[f].translations[0]).norm() / 100.0);
+    for (int j = 0; j < a[f].num_joints(); ++j) {
+      const double dot = std::abs(a[f].rotations[j].dot(b[f].rotations[j]));
+      worst = std::max(worst, 1.0 - std::min(1.0, dot));
+    }
+  }
+  return worst;
+}
+
+// Averaging an answer with the mirror image of the mirrored window's answer makes the
+// in-betweening mirror-symmetric: the mirrored window gets the mirror image of the answer, which
+// one pass of a network does not give.
+TEST(DeltaMirrorAverage, IsSymmetricWhereOnePassIsNot) {
+  const Clip clip = test::make_random_clip(test::make_biped(), 40, 11);
+  const MirrorMap map = mirror_map_from_names(clip.skeleton);
+  const Clip mirrored = mirror_clip(clip, map);
+  const DeltaInterpolator network(random_model(clip.skeleton, 1.0f, 5, true));
+  const DeltaMirrorAverage average(network, clip.skeleton, map);
+  auto request = [](const Clip& c) {
+    return DeltaRequest{std::span<const Pose>(c.frames.data() + 4, 5), &c.frames[20], 11};
+  };
+  const DeltaRequest original = request(clip), reflected = request(mirrored);
+  auto mirrored_back = [&](const std::vector<Pose>& poses) {
+    Clip gap;
+    gap.skeleton = clip.skeleton;
+    gap.frames = poses;
+    return mirror_clip(gap, map).frames;
+  };
+  const std::vector<Pose> averaged = average.in_between({&original, 1})[0];
+  const std::vector<Pose> averaged_of_mirror = average.in_between({&reflected, 1})[0];
+  ASSERT_EQ(averaged.size(), 11u);
+  EXPECT_LT(gap_difference(mirrored_back(averaged_of_mirror), averaged), 1e-9);
+  const std::vector<Pose> one_pass = network.in_between({&original, 1})[0];
+  const std::vector<Pose> one_pass_of_mirror = network.in_between({&reflected, 1})[0];
+  EXPECT_GT(gap_difference(mirrored_back(one_pass_of_mirror), one_pass), 1e-4);
+  // The average lies between the two passes: not either one of them.
+  EXPECT_GT(gap_difference(averaged, one_pass), 1e-5);
+}
+
+TEST(DeltaMirrorAverage, AZeroCorrectionIsStillTheInterpolation) {
+  const Clip clip = test::make_random_clip(test::make_biped(), 30);
+  const DeltaInterpolator network(random_model(clip.skeleton, 0.0f));
+  const DeltaMirrorAverage average(network, clip.skeleton, mirror_map_from_names(clip.skeleton));
+  const DeltaRequest request{std::span<const Pose>(clip.frames.data(), 5), &clip.frames[14], 9};
+  const std::vector<Pose> out = average.in_between({&request, 1})[0];
+  std::vector<Pose> expected;
+  for (int k = 1; k <= 9; ++k)
+    expected.push_back(interpolate_pose(clip.frames[4], clip.frames[14], k / 10.0));
+  EXPECT_LT(gap_difference(out, expected), 1e-9);
+}
+
+TEST(DeltaMirrorAverage, RefusesAMapOrSkeletonThatIsNotTheModels) {
+  const Clip clip = test::make_random_clip(test::make_biped(), 30);
+  const DeltaInterpolator network(random_model(clip.skeleton, 1.0f));
+  MirrorMap map = mirror_map_from_names(clip.skeleton);
+  MirrorMap broken = map;
+  broken[1] = broken[2] == 2 ? 3 : 2;  // joint 1 paired with a joint that is not paired back
+  try {
+    DeltaMirrorAverage average(network, clip.skeleton, broken);
+    ADD_FAILURE() << "a map that is not an involution was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("does not pair"), std::string::npos) << e.what();
+  }
+  Skeleton other = clip.skeleton;
+  other.mutable_joint(2).name = "Neck";
+  EXPECT_THROW(DeltaMirrorAverage(network, other, map), std::invalid_argument);
+  const DeltaMirrorAverage average(network, clip.skeleton, map);
+  const DeltaRequest too_long{std::span<const Pose>(clip.frames.data(), 3), &clip.frames[29], 20};
+  EXPECT_THROW(average.in_between({&too_long, 1}), std::invalid_argument);
 }
 
 }  // namespace

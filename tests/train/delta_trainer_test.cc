@@ -128,9 +128,13 @@ class DeltaTrainerCheckpoint : public test::ScratchDirTest {
     EXPECT_EQ(second.steps_done(), 12);
     second.train({});
     const DeltaModel a = whole.best_model(), b = second.best_model();
-    EXPECT_EQ(a.layers.size(), b.layers.size());
-    for (size_t l = 0; l < std::min(a.layers.size(), b.layers.size()); ++l) {
-      EXPECT_LT((a.layers[l].weight - b.layers[l].weight).cwiseAbs().maxCoeff(), 1e-5) << l;
+    EXPECT_EQ(a.networks[0].layers.size(), b.networks[0].layers.size());
+    for (size_t l = 0; l < std::min(a.networks[0].layers.size(), b.networks[0].layers.size());
+         ++l) {
+      EXPECT_LT(
+          (a.networks[0].layers[l].weight - b.networks[0].layers[l].weight).cwiseAbs().maxCoeff(),
+          1e-5)
+          << l;
     }
     EXPECT_DOUBLE_EQ(whole.best_validation_loss(), second.best_validation_loss());
     return checkpoint;
@@ -172,10 +176,11 @@ TEST_F(DeltaTrainerCheckpoint, DropoutAndInputNoiseResumeExactly) {
   options.dropout = 0.2;
   options.input_noise = 0.3;
   options.time_warp = 0.25;
+  options.weight_average = 0.95;
   const std::vector<Clip> clips = {swinging_clip(200, 0.0)};
   expect_resume_is_uninterrupted(options, clips);
   train::DeltaTrainer trainer(options, clips, clips);
-  EXPECT_EQ(trainer.best_model().layers.size(), options.hidden.size() + 1);
+  EXPECT_EQ(trainer.best_model().networks[0].layers.size(), options.hidden.size() + 1);
   EXPECT_DOUBLE_EQ(trainer.validation_loss(), trainer.validation_loss());
 }
 
@@ -184,6 +189,7 @@ TEST(DeltaTrainer, RegularisedTrainingStillLearns) {
   options.dropout = 0.1;
   options.input_noise = 0.1;
   options.time_warp = 0.2;
+  options.weight_average = 0.9;
   train::DeltaTrainer trainer(options, {swinging_clip(300, 0.0), swinging_clip(200, 1.0)},
                               {swinging_clip(150, 2.0)});
   const double interpolation = trainer.validation_loss();
@@ -196,18 +202,19 @@ TEST(DeltaTrainer, EachRegulariserChangesTheTraining) {
   auto trained_weights = [](const train::DeltaTrainOptions& options) {
     train::DeltaTrainer trainer(options, {swinging_clip(300, 0.0)}, {});
     trainer.train({});
-    return trainer.current_model().layers.back().weight;
+    return trainer.current_model().networks[0].layers.back().weight;
   };
   train::DeltaTrainOptions plain = small_options();
   plain.steps = 5;
   plain.time_warp = 0.0;  // on by default
   const Eigen::MatrixXf reference = trained_weights(plain);
   EXPECT_EQ((trained_weights(plain) - reference).cwiseAbs().maxCoeff(), 0.0f);
-  for (int which = 0; which < 3; ++which) {
+  for (int which = 0; which < 4; ++which) {
     train::DeltaTrainOptions options = plain;
     if (which == 0) options.dropout = 0.2;
     if (which == 1) options.input_noise = 0.2;
     if (which == 2) options.time_warp = 0.3;
+    if (which == 3) options.weight_average = 0.9;  // the same steps, the average exported
     EXPECT_GT((trained_weights(options) - reference).cwiseAbs().maxCoeff(), 1e-6f) << which;
   }
 }

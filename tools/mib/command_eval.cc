@@ -42,6 +42,7 @@ struct EvalCommandOptions {
   std::vector<std::string> test;
   std::vector<std::string> models;
   std::vector<std::string> delta_models;  // learned residual interpolation (mib train-delta)
+  bool delta_mirror_average = false;      // each window also mirrored, the answers averaged
   std::vector<std::string> baselines;
   std::string profile;
   std::vector<int> lengths;
@@ -182,6 +183,7 @@ std::string command_line(const EvalCommandOptions& options) {
   text += " --test" + paths(options.test);
   for (const std::string& model : options.models) text += " --model " + model;
   for (const std::string& model : options.delta_models) text += " --delta-model " + model;
+  if (options.delta_mirror_average) text += " --delta-mirror-average";
   for (const std::string& baseline : options.baselines) text += " --baseline " + baseline;
   if (!options.profile.empty()) text += " --profile " + options.profile;
   if (options.splits) text += " --splits";
@@ -273,6 +275,9 @@ void run_eval(EvalCommandOptions options) {
         "--delta-model M");
   }
   if (options.threads < 1) throw Error("--threads must be at least 1");
+  if (options.delta_mirror_average && options.delta_models.empty()) {
+    throw Error("--delta-mirror-average: give the residual interpolation models (--delta-model M)");
+  }
   // Build the methods first, so that a bad name fails before minutes of reading.
   std::vector<std::unique_ptr<eval::InBetweener>> owned;
   std::vector<std::string> seen;
@@ -318,8 +323,8 @@ void run_eval(EvalCommandOptions options) {
     if (!std::filesystem::is_regular_file(options.delta_models[i], ec)) {
       throw Error("--delta-model " + options.delta_models[i] + ": no such file");
     }
-    owned.push_back(
-        std::make_unique<eval::DeltaInBetweener>(options.delta_models[i], delta_names[i]));
+    owned.push_back(std::make_unique<eval::DeltaInBetweener>(
+        options.delta_models[i], delta_names[i], options.delta_mirror_average));
   }
   std::vector<eval::InBetweener*> methods;
   for (const auto& method : owned) methods.push_back(method.get());
@@ -408,6 +413,9 @@ void register_eval_command(CLI::App& app) {
       ->add_option("--delta-model", options->delta_models,
                    "A learned residual interpolation model (mib train-delta); repeatable")
       ->type_name("M");
+  command->add_flag("--delta-mirror-average", options->delta_mirror_average,
+                    "In-between each window also mirrored left to right and average the two "
+                    "answers (residual interpolation models; joints paired by name)");
   command
       ->add_option("--baseline", options->baselines,
                    "interp or zerovel; repeat (or separate with commas) to compare several")

@@ -247,6 +247,11 @@ void register_train_delta_command(CLI::App& app) {
       ->add_option("--time-warp", run.time_warp,
                    "Train on windows played up to 1+W times faster or slower (0: off)")
       ->capture_default_str();
+  command
+      ->add_option("--weight-average", run.weight_average,
+                   "Validate and export a moving average of the weights with this decay per "
+                   "step, e.g. 0.999 (0: off)")
+      ->capture_default_str();
   command->add_option("--seed", run.seed, "Seed of the weights and the windows")
       ->capture_default_str();
   command->add_option("--threads", run.threads, "LibTorch threads")->capture_default_str();

@@ -20,6 +20,7 @@ void register_train_command(CLI::App& app);
 void register_train_delta_command(CLI::App& app);
 void register_bench_train_command(CLI::App& app);
 #endif
+void register_combine_delta_command(CLI::App& app);
 void register_contact_phases_command(CLI::App& app);
 void register_plot_phases_command(CLI::App& app);
 void register_prepare_command(CLI::App& app);

@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
   mib::cli::register_train_delta_command(app);
   mib::cli::register_bench_train_command(app);
 #endif
+  mib::cli::register_combine_delta_command(app);
   mib::cli::register_contact_phases_command(app);
   mib::cli::register_plot_phases_command(app);
   mib::cli::register_prepare_command(app);

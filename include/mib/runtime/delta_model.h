@@ -8,10 +8,11 @@
 // machines, and it runs a window in one pass. `mib eval --delta-model` scores it; `mib
 // train-delta` trains it.
 //
-// The network is a stack of dense layers with ELU between them, on the input normalised by the
-// model's mean and standard deviation; its last layer's output times `output_scale` is the
-// correction. The file ("MIBDELTA", docs/model_format.md) is little-endian, float32, with a
-// CRC-32 trailer. Depends on Eigen only.
+// A network is a stack of dense layers with ELU between them, on the input normalised by its mean
+// and standard deviation; its last layer's output times `output_scale` is the correction. A model
+// holds one network or an ensemble of several trained alike (mib combine-delta), whose corrections
+// are averaged. The file ("MIBDELTA", docs/model_format.md) is little-endian, float32 (the layer
+// weights optionally float16), with a CRC-32 trailer. Depends on Eigen only.
 #ifndef MIB_RUNTIME_DELTA_MODEL_H_
 #define MIB_RUNTIME_DELTA_MODEL_H_
 
@@ -27,19 +28,35 @@
 
 namespace mib {
 
+struct DeltaNetwork {
+  Eigen::VectorXf input_mean, input_std;  // shape.input_size()
+  std::vector<DenseLayer> layers;         // ELU after every layer but the last
+  Eigen::VectorXf output_scale;           // shape.output_size()
+};
+
 struct DeltaModel {
   DeltaWindowShape shape;
   std::vector<std::string> joint_names;  // the skeleton it was trained on, in joint order
   std::vector<int> parents;
-  Eigen::VectorXf input_mean, input_std;  // shape.input_size()
-  std::vector<DenseLayer> layers;         // ELU after every layer but the last
-  Eigen::VectorXf output_scale;           // shape.output_size()
-  std::string metadata_json;              // how it was trained (free-form JSON)
+  // One network, or an ensemble (1..16) whose corrections are averaged.
+  std::vector<DeltaNetwork> networks;
+  // The file stores the layer weights as float16 (half the size; biases, normalisation and
+  // scales stay float32). Reading widens them exactly, so a model read from such a file is
+  // what was written, after rounding its weights to float16 once.
+  bool half_precision_weights = false;
+  std::string metadata_json;  // how it was trained (free-form JSON)
 };
 
 // Empty when the sizes agree and every number is finite (standard deviations positive), else the
 // first thing that does not.
 std::string validate_delta_model(const DeltaModel& model);
+
+// The ensemble of `members` (at least one; 16 networks at most): their networks in order, in one
+// model. False with *error set when they are not for the same window shape and skeleton. The
+// metadata is
+// {"ensemble": [each member's metadata]}; the weights are float16 if any member's are.
+bool combine_delta_models(const std::vector<DeltaModel>& members, DeltaModel* out,
+                          std::string* error);
 
 // False with "<path>: <what>" in *error for a file that is missing, not a delta model, corrupt
 // (checksum) or inconsistent.

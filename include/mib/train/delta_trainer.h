@@ -13,7 +13,7 @@
 // uninterrupted one would have.
 // The validation loss (the same loss, over fixed windows of the validation clips) is computed
 // every `validate_every` steps; the model with the lowest is the one exported (without
-// validation clips, the latest).
+// validation clips, the latest). With weight averaging, both are the averaged weights'.
 #ifndef MIB_TRAIN_DELTA_TRAINER_H_
 #define MIB_TRAIN_DELTA_TRAINER_H_
 
@@ -64,6 +64,11 @@ struct DeltaTrainOptions {
   double time_warp = 0.2;
   // The network also reads the joints' global positions (DeltaWindowShape::global_positions).
   bool global_positions = true;
+  // > 0: validation and the exported model use an exponential moving average of the weights
+  // with this decay per step (e.g. 0.999, about the last thousand steps), a smoother network
+  // than any one step's. The decay is min(weight_average, (1 + step) / (10 + step)), so early
+  // steps do not weigh the initial weights for long. 0: the weights as trained.
+  double weight_average = 0.0;
   std::uint64_t seed = 12345;
   int threads = 2;
 
@@ -106,8 +111,9 @@ class DeltaTrainer {
   // when the loss stops being finite.
   void train(const std::function<bool(const DeltaStepReport&)>& after_step);
 
-  // The network as it is now, and the best one validated so far (the current one before any
-  // validation), as runtime models with the run's settings in their metadata.
+  // The network as it is now (its averaged weights with weight averaging), and the best one
+  // validated so far (the current one before any validation), as runtime models with the run's
+  // settings in their metadata.
   DeltaModel current_model() const;
   DeltaModel best_model() const;
 
