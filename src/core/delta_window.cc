@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "mib/core/kinematics.h"
 #include "mib/core/pose_interpolation.h"
 #include "mib/core/rotation.h"
 
@@ -39,21 +40,12 @@ Quat read_6d(const double* in, const Quat& fallback) {
 // The global position of every joint in `frame`, divided by `length_unit` (3 per joint).
 void encode_global_positions(const Pose& pose, std::span<const int> parents,
                              const GroundFrame& frame, double length_unit, double* out) {
-  const size_t n = static_cast<size_t>(pose.num_joints());
-  std::vector<Quat> rotation(n);
-  std::vector<Vec3> position(n);
+  GlobalPose global;
+  forward_kinematics(parents, pose, &global);
   const Quat to_ground = frame.yaw.conjugate();
-  for (size_t j = 0; j < n; ++j) {
-    const int parent = parents[j];
-    if (parent < 0) {
-      rotation[j] = to_ground * pose.rotations[j];
-      position[j] = to_ground * (pose.translations[j] - frame.origin);
-    } else {
-      const size_t p = static_cast<size_t>(parent);
-      rotation[j] = rotation[p] * pose.rotations[j];
-      position[j] = rotation[p] * pose.translations[j] + position[p];
-    }
-    for (int a = 0; a < 3; ++a) out[3 * j + static_cast<size_t>(a)] = position[j][a] / length_unit;
+  for (size_t j = 0; j < global.positions.size(); ++j) {
+    const Vec3 position = to_ground * (global.positions[j] - frame.origin) / length_unit;
+    for (int a = 0; a < 3; ++a) out[3 * j + static_cast<size_t>(a)] = position[a];
   }
 }
 

@@ -2,12 +2,15 @@
 
 namespace mib {
 
-void forward_kinematics(const Skeleton& skeleton, const Pose& pose, GlobalPose* out) {
-  const int n = skeleton.num_joints();
+namespace {
+
+// `parent_of(i)`: joint i's parent, -1 for the root.
+template <typename ParentOf>
+void forward_kinematics_by(int n, ParentOf parent_of, const Pose& pose, GlobalPose* out) {
   out->rotations.resize(n);
   out->positions.resize(n);
   for (int i = 0; i < n; ++i) {
-    const int parent = skeleton.joint(i).parent;
+    const int parent = parent_of(i);
     if (parent < 0) {
       out->rotations[i] = pose.rotations[i];
       out->positions[i] = pose.translations[i];
@@ -17,6 +20,19 @@ void forward_kinematics(const Skeleton& skeleton, const Pose& pose, GlobalPose* 
       out->positions[i] = out->rotations[parent] * pose.translations[i] + out->positions[parent];
     }
   }
+}
+
+}  // namespace
+
+void forward_kinematics(const Skeleton& skeleton, const Pose& pose, GlobalPose* out) {
+  forward_kinematics_by(
+      skeleton.num_joints(), [&](int i) { return skeleton.joint(i).parent; }, pose, out);
+}
+
+void forward_kinematics(std::span<const int> parents, const Pose& pose, GlobalPose* out) {
+  forward_kinematics_by(
+      static_cast<int>(parents.size()), [&](int i) { return parents[static_cast<size_t>(i)]; },
+      pose, out);
 }
 
 GlobalPose forward_kinematics(const Skeleton& skeleton, const Pose& pose) {

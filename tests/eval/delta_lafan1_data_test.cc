@@ -1,7 +1,8 @@
 // The shipped residual interpolation model (models/lafan1.mibdelta) on the standard LaFAN1
 // benchmark's validation subject (subject 4, 576 windows per length, the project's protocol;
-// RESULTS.md section 0o): it must stay well ahead of interpolation at 15, 30 and 45 frames, and it
-// arrives on the key exactly. Reads the data root (skips without it).
+// RESULTS.md section 0o): it must stay well ahead of interpolation at 15, 30 and 45 frames, mirror
+// averaging must bring it closer still, and it arrives on the key exactly. Reads the data root
+// (skips without it).
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -33,13 +34,21 @@ TEST(DeltaLafan1, BeatsInterpolationOnTheValidationSubject) {
   const std::vector<EvalClip> test = read_eval_clips(test_paths, 2);
   InterpolationBaseline interp;
   DeltaInBetweener delta(kModel);
+  DeltaInBetweener mirrored(kModel, {}, true);
   EvalOptions options;
   options.protocol = Protocol::kLafan1;
-  const EvalResults results = evaluate(train, test, {&interp, &delta}, options);
+  const EvalResults results = evaluate(train, test, {&interp, &delta, &mirrored}, options);
   std::map<std::string, const MethodResults*> by_name;
   for (const MethodResults& method : results.methods) by_name[method.name] = &method;
   const MethodResults& ours = *by_name.at("lafan1-delta");
+  const MethodResults& averaged = *by_name.at("lafan1-delta-mirrored");
   const MethodResults& baseline = *by_name.at("interp");
+  for (const int length : {5, 15, 30, 45}) {
+    EXPECT_LT(averaged.overall.at(length).value("l2p"), ours.overall.at(length).value("l2p"))
+        << length;
+    EXPECT_LT(averaged.overall.at(length).value("l2q"), ours.overall.at(length).value("l2q"))
+        << length;
+  }
   // Measured in session 16 (0.545x / 0.561x / 0.603x): RESULTS.md section 0o. The bounds leave
   // a few per cent of room.
   const std::map<int, double> l2p_ratio_bound = {{15, 0.57}, {30, 0.59}, {45, 0.63}};

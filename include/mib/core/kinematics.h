@@ -6,6 +6,7 @@
 #ifndef MIB_CORE_KINEMATICS_H_
 #define MIB_CORE_KINEMATICS_H_
 
+#include <span>
 #include <vector>
 
 #include "mib/core/pose.h"
@@ -22,6 +23,9 @@ struct GlobalPose {
 // Local -> global. `out` is resized to the skeleton's joint count.
 void forward_kinematics(const Skeleton& skeleton, const Pose& pose, GlobalPose* out);
 GlobalPose forward_kinematics(const Skeleton& skeleton, const Pose& pose);
+// The same from each joint's parent alone (-1 for the root; parents before children), for a model
+// that stores its joint tree but no Skeleton (runtime/delta_model.h).
+void forward_kinematics(std::span<const int> parents, const Pose& pose, GlobalPose* out);
 
 // Global -> local: the pose whose forward kinematics gives `global` (exactly, up to rounding).
 void inverse_kinematics_local(const Skeleton& skeleton, const GlobalPose& global, Pose* out);
