@@ -49,9 +49,10 @@ TEST(DeltaLafan1, BeatsInterpolationOnTheValidationSubject) {
     EXPECT_LT(averaged.overall.at(length).value("l2q"), ours.overall.at(length).value("l2q"))
         << length;
   }
-  // Measured in session 16 (0.545x / 0.561x / 0.603x): RESULTS.md section 0o. The bounds leave
-  // a few per cent of room.
-  const std::map<int, double> l2p_ratio_bound = {{15, 0.57}, {30, 0.59}, {45, 0.63}};
+  // Measured in session 17 (the ensemble of four, one pass: 0.509x / 0.533x / 0.576x; mirror-
+  // averaged 0.503x / 0.530x / 0.573x): RESULTS.md section 0o. The bounds leave a few per cent
+  // of room.
+  const std::map<int, double> l2p_ratio_bound = {{15, 0.53}, {30, 0.56}, {45, 0.60}};
   for (const auto& [length, bound] : l2p_ratio_bound) {
     const double ratio =
         ours.overall.at(length).value("l2p") / baseline.overall.at(length).value("l2p");
