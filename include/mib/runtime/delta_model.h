@@ -77,7 +77,8 @@ struct DeltaRequest {
   int length = 0;
 };
 
-// Runs the network. Thread-safe (const); a batch runs as one matrix product per layer.
+// Runs the networks (an ensemble: each once, their corrections averaged). Thread-safe (const); a
+// batch runs as one matrix product per layer.
 class DeltaInterpolator {
  public:
   explicit DeltaInterpolator(DeltaModel model);
