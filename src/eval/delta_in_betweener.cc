@@ -35,9 +35,7 @@ void DeltaInBetweener::in_between(const InBetweenBatch& batch, std::vector<InBet
   if (mirror_average_) {
     if (batch.skeleton == nullptr) throw Error(path_ + ": mirror averaging needs the skeleton");
     MirrorMap map = mirror_map_from_names(*batch.skeleton);
-    bool paired = false;
-    for (size_t j = 0; j < map.size(); ++j) paired = paired || map[j] != static_cast<int>(j);
-    if (!paired) {
+    if (mirror_pairs(*batch.skeleton, map).empty()) {
       throw Error(path_ +
                   ": mirror averaging: no left/right joint pairs in the skeleton's joint names");
     }
