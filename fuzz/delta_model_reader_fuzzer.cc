@@ -33,7 +33,7 @@ const std::vector<uint8_t>& seed_file() {
     model.joint_names = {"Hips", "Spine", "Head"};
     model.parents = {-1, 0, 1};
     const int in = model.shape.input_size(), out = model.shape.output_size();
-    // Two networks, their weights as float16: every part of the format.
+    // Two networks, their weights as int8 (codes and row ranges): every part of the format.
     for (int n = 0; n < 2; ++n) {
       mib::DeltaNetwork network;
       network.input_mean = Eigen::VectorXf::Zero(in);
@@ -45,7 +45,7 @@ const std::vector<uint8_t>& seed_file() {
       network.output_scale = Eigen::VectorXf::Ones(out);
       model.networks.push_back(std::move(network));
     }
-    model.half_precision_weights = true;
+    model.weight_precision = mib::WeightPrecision::kInt8;
     model.metadata_json = "{}";
     if (!mib::validate_delta_model(model).empty()) violated("the seed model is inconsistent");
     return mib::serialize_delta_model(model);

@@ -6,26 +6,34 @@
 
 #include "byte_buffer.h"
 #include "mib/core/crc32.h"
-#include "mib/runtime/float16.h"
+#include "weight_precision.h"
 #include "whole_file.h"
 
 namespace mib {
 namespace {
 
 constexpr char kDeltaMagic[8] = {'M', 'I', 'B', 'D', 'E', 'L', 'T', 'A'};
-// Version 2 added the input flags after the length unit; version 3 the weight encoding and the
-// network count after them (ensembles, float16 weights). Versions 1 and 2 (one float32 network)
-// still load.
+// Version 2 added the input flags after the length unit; version 3 the weight encoding (the
+// phase-gated format's precision codes: 0 float32, 1 float16, 2 bfloat16, 3 int8) and the network
+// count after them. Versions 1 and 2 (one float32 network) still load.
 constexpr uint32_t kDeltaFormatVersion = 3;
 constexpr int32_t kGlobalPositionsFlag = 1;
-constexpr int32_t kFloat32Weights = 0;
-constexpr int32_t kFloat16Weights = 1;
 constexpr uint32_t kMaxNetworks = 16;
 constexpr size_t kDeltaHeaderSize = 8 + 4 + 8;  // magic, version, file size
 constexpr size_t kDeltaTrailerSize = 4;         // CRC-32 of everything before it
 constexpr uint32_t kMaxLayers = 64;
 
 bool all_finite(const Eigen::MatrixXf& m) { return m.allFinite(); }
+
+// How layer `index` of a network is stored for the model's weight precision. With int8 the first
+// layer stays float16: it reads the raw inputs with the difference inputs' normalisation folded
+// in (train/delta_trainer.h), so a row's weights on consecutive context poses are large and of
+// opposite sign, and rounding them to int8 leaves errors that no longer cancel (RESULTS.md
+// section 0o: L2P 1.92 against 1.12 at 30 frames with it int8, 1.1175 with the others int8).
+WeightPrecision layer_precision(WeightPrecision model_precision, size_t index) {
+  return model_precision == WeightPrecision::kInt8 && index == 0 ? WeightPrecision::kFloat16
+                                                                 : model_precision;
+}
 
 void write_vector(ByteWriter& w, const Eigen::VectorXf& v) {
   w.u32(static_cast<uint32_t>(v.size()));
@@ -106,12 +114,12 @@ std::string validate_delta_model(const DeltaModel& model) {
   }
   for (size_t n = 0; n < model.networks.size(); ++n) {
     std::string e = validate_network(shape, model.networks[n]);
-    if (e.empty() && model.half_precision_weights) {
-      for (const DenseLayer& layer : model.networks[n].layers) {
-        if (layer.weight.cwiseAbs().maxCoeff() > 65504.0f) {
-          e = "weights beyond float16's range (store them as float32)";
-          break;
-        }
+    const std::vector<DenseLayer>& layers = model.networks[n].layers;
+    for (size_t l = 0; e.empty() && l < layers.size(); ++l) {
+      if (layer_precision(model.weight_precision, l) == WeightPrecision::kFloat16 &&
+          layers[l].weight.cwiseAbs().maxCoeff() > 65504.0f) {
+        e = "layer " + std::to_string(l) +
+            ": weights beyond float16's range (store them as float32)";
       }
     }
     if (!e.empty())
@@ -131,6 +139,7 @@ bool combine_delta_models(const std::vector<DeltaModel>& members, DeltaModel* ou
   combined.shape = first.shape;
   combined.joint_names = first.joint_names;
   combined.parents = first.parents;
+  combined.weight_precision = first.weight_precision;
   std::string metadata = "{\"ensemble\":[";
   for (size_t m = 0; m < members.size(); ++m) {
     const DeltaModel& member = members[m];
@@ -152,7 +161,8 @@ bool combine_delta_models(const std::vector<DeltaModel>& members, DeltaModel* ou
     }
     combined.networks.insert(combined.networks.end(), member.networks.begin(),
                              member.networks.end());
-    combined.half_precision_weights |= member.half_precision_weights;
+    if (member.weight_precision != first.weight_precision)
+      combined.weight_precision = WeightPrecision::kFloat32;
     metadata += (m > 0 ? "," : "") + (member.metadata_json.empty() ? "null" : member.metadata_json);
   }
   combined.metadata_json = metadata + "]}";
@@ -162,6 +172,14 @@ bool combine_delta_models(const std::vector<DeltaModel>& members, DeltaModel* ou
   }
   *out = std::move(combined);
   return true;
+}
+
+void round_delta_weights(WeightPrecision precision, DeltaModel* model) {
+  model->weight_precision = precision;
+  for (DeltaNetwork& network : model->networks) {
+    for (size_t l = 0; l < network.layers.size(); ++l)
+      round_matrix(layer_precision(precision, l), &network.layers[l].weight);
+  }
 }
 
 std::vector<uint8_t> serialize_delta_model(const DeltaModel& model) {
@@ -177,7 +195,7 @@ std::vector<uint8_t> serialize_delta_model(const DeltaModel& model) {
   w.i32(shape.max_length);
   w.f64(shape.length_unit);
   w.i32(shape.global_positions ? kGlobalPositionsFlag : 0);
-  w.i32(model.half_precision_weights ? kFloat16Weights : kFloat32Weights);
+  w.i32(static_cast<int32_t>(precision_code(model.weight_precision)));
   w.u32(static_cast<uint32_t>(model.networks.size()));
   for (size_t j = 0; j < model.joint_names.size(); ++j) {
     w.string(model.joint_names[j]);
@@ -187,17 +205,30 @@ std::vector<uint8_t> serialize_delta_model(const DeltaModel& model) {
     write_vector(w, network.input_mean);
     write_vector(w, network.input_std);
     w.u32(static_cast<uint32_t>(network.layers.size()));
-    for (const DenseLayer& layer : network.layers) {
+    for (size_t l = 0; l < network.layers.size(); ++l) {
+      const DenseLayer& layer = network.layers[l];
+      const WeightPrecision precision = layer_precision(model.weight_precision, l);
       w.u32(static_cast<uint32_t>(layer.weight.rows()));
       w.u32(static_cast<uint32_t>(layer.weight.cols()));
+      // int8: the codes row after row, then each row's range (as the phase-gated format).
+      std::vector<float> ranges;
       for (Eigen::Index r = 0; r < layer.weight.rows(); ++r) {
+        const float range =
+            precision == WeightPrecision::kInt8 ? int8_row_range(layer.weight.row(r)) : 0.0f;
+        ranges.push_back(range);
         for (Eigen::Index c = 0; c < layer.weight.cols(); ++c) {
-          if (model.half_precision_weights) {
-            w.u16(float_to_fp16(layer.weight(r, c)));
+          const float value = layer.weight(r, c);
+          if (precision == WeightPrecision::kFloat32) {
+            w.f32(value);
+          } else if (precision == WeightPrecision::kInt8) {
+            w.u8(static_cast<uint8_t>(int8_code(value, range)));
           } else {
-            w.f32(layer.weight(r, c));
+            w.u16(narrow_weight(value, precision));
           }
         }
+      }
+      if (precision == WeightPrecision::kInt8) {
+        for (const float range : ranges) w.f32(range);
       }
       write_vector(w, layer.bias);
     }
@@ -260,9 +291,10 @@ bool parse_delta_model(const uint8_t* data, size_t size, const std::string& name
     if (!read_int(r, &encoding, "weight encoding") || !r.u32(&networks, "network count")) {
       return fail(r.error());
     }
-    if (encoding != kFloat32Weights && encoding != kFloat16Weights)
+    if (encoding < 0 ||
+        !precision_from_code(static_cast<uint32_t>(encoding), &parsed.weight_precision)) {
       return fail("unknown weight encoding " + std::to_string(encoding));
-    parsed.half_precision_weights = encoding == kFloat16Weights;
+    }
     if (networks < 1 || networks > kMaxNetworks) {
       return fail("network count " + std::to_string(networks) + " is not 1 to " +
                   std::to_string(kMaxNetworks));
@@ -279,7 +311,6 @@ bool parse_delta_model(const uint8_t* data, size_t size, const std::string& name
     parsed.joint_names.push_back(std::move(joint_name));
     parsed.parents.push_back(parent);
   }
-  const uint64_t weight_bytes = parsed.half_precision_weights ? 2 : 4;
   for (uint32_t n = 0; n < networks; ++n) {
     DeltaNetwork network;
     if (!read_vector(r, &network.input_mean, "input mean") ||
@@ -293,10 +324,14 @@ bool parse_delta_model(const uint8_t* data, size_t size, const std::string& name
                   std::to_string(kMaxLayers));
     }
     for (uint32_t l = 0; l < layers; ++l) {
+      const WeightPrecision precision = layer_precision(parsed.weight_precision, l);
+      const bool int8 = precision == WeightPrecision::kInt8;
+      const uint64_t weight_bytes = precision_bytes(precision);
       uint32_t rows = 0, cols = 0;
       if (!r.u32(&rows, "layer rows") || !r.u32(&cols, "layer columns")) return fail(r.error());
-      if (rows == 0 || cols == 0 ||
-          static_cast<uint64_t>(rows) * cols > r.remaining() / weight_bytes) {
+      // Each row: its weights, and with int8 its range.
+      const uint64_t row_bytes = static_cast<uint64_t>(cols) * weight_bytes + (int8 ? 4 : 0);
+      if (rows == 0 || cols == 0 || rows > r.remaining() / row_bytes) {
         return fail("layer " + std::to_string(l) + " of " + std::to_string(rows) + " x " +
                     std::to_string(cols) + " weights does not fit the file");
       }
@@ -304,13 +339,30 @@ bool parse_delta_model(const uint8_t* data, size_t size, const std::string& name
       layer.weight.resize(rows, cols);
       for (uint32_t i = 0; i < rows && r.ok(); ++i) {
         for (uint32_t c = 0; c < cols; ++c) {
-          if (parsed.half_precision_weights) {
+          if (precision == WeightPrecision::kFloat32) {
+            r.f32(&layer.weight(i, c), "weight");
+          } else if (int8) {
+            uint8_t code = 0;
+            r.u8(&code, "weight");
+            // -128 has no place in the symmetric code.
+            if (code == 0x80) return fail("layer " + std::to_string(l) + " has the int8 code -128");
+            layer.weight(i, c) = static_cast<float>(static_cast<int8_t>(code));
+          } else {
             uint16_t bits = 0;
             r.u16(&bits, "weight");
-            layer.weight(i, c) = fp16_to_float(bits);
-          } else {
-            r.f32(&layer.weight(i, c), "weight");
+            layer.weight(i, c) = widen_weight(bits, precision);
           }
+        }
+      }
+      for (uint32_t i = 0; int8 && i < rows && r.ok(); ++i) {
+        float range = 0.0f;
+        r.f32(&range, "row range");
+        if (r.ok() && (!(range >= 0.0f) || !std::isfinite(range))) {
+          return fail("layer " + std::to_string(l) + " row " + std::to_string(i) +
+                      " has the range " + std::to_string(range));
+        }
+        for (uint32_t c = 0; c < cols; ++c) {
+          layer.weight(i, c) = int8_value(static_cast<int8_t>(layer.weight(i, c)), range);
         }
       }
       if (!read_vector(r, &layer.bias, "bias")) return fail(r.error());

@@ -80,6 +80,24 @@ mib_add_cli_test(eval_delta_ensemble_mirrored EXIT 0
   OUTPUT "  cli_delta_ensemble \\(residual interpolation, mirror-averaged\\) +0\\.[0-9]+ +0\\.[0-9]+"
   ARGS eval -q --train ${walker} --test ${walker} --delta-model cli_delta_ensemble.mibdelta
        --delta-mirror-average)
+# One model converted to int8 weights (a quarter of the file), still a working model.
+mib_add_cli_test(combine_delta_int8 EXIT 0
+  OUTPUT "^cli_delta_int8\\.mibdelta: 1 network, int8 weights, [0-9.]+ MB$"
+  ARGS combine-delta cli_delta.mibdelta --precision int8 --out cli_delta_int8.mibdelta --force)
+mib_add_cli_test(eval_delta_int8 EXIT 0
+  OUTPUT "  cli_delta_int8 \\(residual interpolation\\) +0\\.[0-9]+ +0\\.[0-9]+"
+  ARGS eval -q --train ${walker} --test ${walker} --delta-model cli_delta_int8.mibdelta)
+mib_add_cli_test(combine_delta_half_and_precision EXIT 1
+  OUTPUT "--precision excludes --half"
+  ARGS combine-delta cli_delta.mibdelta --half --precision int8 --out cli_delta_bad.mibdelta)
+mib_add_cli_test(combine_delta_unknown_precision EXIT 1
+  OUTPUT "--precision: int4 not in"
+  ARGS combine-delta cli_delta.mibdelta --precision int4 --out cli_delta_bad.mibdelta)
+set_tests_properties(cli_combine_delta_int8 PROPERTIES FIXTURES_SETUP delta_int8
+                     FIXTURES_REQUIRED delta_trained)
+set_tests_properties(cli_eval_delta_int8 PROPERTIES FIXTURES_REQUIRED delta_int8)
+set_tests_properties(cli_combine_delta_half_and_precision cli_combine_delta_unknown_precision
+                     PROPERTIES FIXTURES_REQUIRED delta_trained)
 mib_add_cli_test(combine_delta_refuses_to_overwrite EXIT 1
   OUTPUT "cli_delta_ensemble\\.mibdelta exists: pass --force to replace it"
   ARGS combine-delta cli_delta.mibdelta --out cli_delta_ensemble.mibdelta)

@@ -49,9 +49,9 @@ TEST(DeltaLafan1, BeatsInterpolationOnTheValidationSubject) {
     EXPECT_LT(averaged.overall.at(length).value("l2q"), ours.overall.at(length).value("l2q"))
         << length;
   }
-  // Measured in session 17 (the ensemble of four, one pass: 0.509x / 0.533x / 0.576x; mirror-
-  // averaged 0.503x / 0.530x / 0.573x): RESULTS.md section 0o. The bounds leave a few per cent
-  // of room.
+  // Measured in session 18 (the int8 ensemble of five, one pass: 0.502x / 0.528x / 0.572x;
+  // mirror-averaged 0.495x / 0.524x / 0.569x): RESULTS.md section 0o. The bounds leave a few per
+  // cent of room.
   const std::map<int, double> l2p_ratio_bound = {{15, 0.53}, {30, 0.56}, {45, 0.60}};
   for (const auto& [length, bound] : l2p_ratio_bound) {
     const double ratio =

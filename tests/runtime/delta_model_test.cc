@@ -54,6 +54,33 @@ DeltaModel random_model(const Skeleton& skeleton, float last_scale, unsigned see
   return model;
 }
 
+// `bytes` (a serialised model, edited) with its file size and checksum made right again.
+std::vector<uint8_t> resealed(std::vector<uint8_t> bytes) {
+  const uint64_t size = bytes.size();
+  for (int i = 0; i < 8; ++i)
+    bytes[12 + static_cast<size_t>(i)] = static_cast<uint8_t>(size >> (8 * i));
+  const uint32_t crc = crc32(bytes.data(), bytes.size() - 4);
+  for (int i = 0; i < 4; ++i)
+    bytes[bytes.size() - 4 + static_cast<size_t>(i)] = static_cast<uint8_t>(crc >> (8 * i));
+  return bytes;
+}
+
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+// What parsing `bytes` with each (offset, value) of `edits` applied and resealed says; empty
+// when it parses.
+std::string error_after_edits(std::vector<uint8_t> bytes,
+                              std::initializer_list<std::pair<size_t, uint8_t>> edits,
+                              const std::string& name) {
+  for (const auto& [offset, value] : edits) bytes[offset] = value;
+  bytes = resealed(std::move(bytes));
+  DeltaModel model;
+  std::string error;
+  return parse_delta_model(bytes.data(), bytes.size(), name, &model, &error) ? "" : error;
+}
+
 class DeltaModelFile : public test::ScratchDirTest {};
 
 TEST_F(DeltaModelFile, RoundTripsExactly) {
@@ -72,7 +99,7 @@ TEST_F(DeltaModelFile, RoundTripsExactly) {
   ASSERT_EQ(read.networks[0].layers.size(), 2u);
   EXPECT_EQ(read.networks[0].layers[1].weight, model.networks[0].layers[1].weight);
   EXPECT_EQ(read.networks[0].output_scale, model.networks[0].output_scale);
-  EXPECT_FALSE(read.half_precision_weights);
+  EXPECT_EQ(read.weight_precision, WeightPrecision::kFloat32);
   EXPECT_EQ(read.metadata_json, model.metadata_json);
   EXPECT_FALSE(read.shape.global_positions);
 
@@ -91,15 +118,6 @@ TEST_F(DeltaModelFile, OlderVersionsLoadAndUnknownFieldsAreRefused) {
   const std::vector<uint8_t> v3 = serialize_delta_model(model);
   const size_t flags = 8 + 4 + 8 + 5 * 4 + 8;  // header, five counts, the length unit
   const size_t encoding = flags + 4;           // then the network count, then the joints
-  auto resealed = [](std::vector<uint8_t> bytes) {
-    const uint64_t size = bytes.size();
-    for (int i = 0; i < 8; ++i)
-      bytes[12 + static_cast<size_t>(i)] = static_cast<uint8_t>(size >> (8 * i));
-    const uint32_t crc = crc32(bytes.data(), bytes.size() - 4);
-    for (int i = 0; i < 4; ++i)
-      bytes[bytes.size() - 4 + static_cast<size_t>(i)] = static_cast<uint8_t>(crc >> (8 * i));
-    return bytes;
-  };
   auto older = [&](uint8_t version, size_t from) {
     std::vector<uint8_t> bytes = v3;
     bytes.erase(bytes.begin() + static_cast<std::ptrdiff_t>(from),
@@ -117,63 +135,115 @@ TEST_F(DeltaModelFile, OlderVersionsLoadAndUnknownFieldsAreRefused) {
     EXPECT_EQ(read.networks[0].layers[0].weight, model.networks[0].layers[0].weight);
   }
 
-  std::vector<uint8_t> unknown = v3;
-  unknown[flags] = 6;
-  unknown = resealed(unknown);
-  EXPECT_FALSE(parse_delta_model(unknown.data(), unknown.size(), "new.mibdelta", &read, &error));
-  EXPECT_NE(error.find("new.mibdelta: unknown input flags 6"), std::string::npos) << error;
-  unknown = v3;
-  unknown[encoding] = 2;
-  unknown = resealed(unknown);
-  EXPECT_FALSE(parse_delta_model(unknown.data(), unknown.size(), "new.mibdelta", &read, &error));
-  EXPECT_NE(error.find("unknown weight encoding 2"), std::string::npos) << error;
-  unknown = v3;
-  unknown[encoding + 4] = 0;
-  unknown = resealed(unknown);
-  EXPECT_FALSE(parse_delta_model(unknown.data(), unknown.size(), "new.mibdelta", &read, &error));
-  EXPECT_NE(error.find("network count 0"), std::string::npos) << error;
+  EXPECT_PRED2(contains, error_after_edits(v3, {{flags, 6}}, "new.mibdelta"),
+               "new.mibdelta: unknown input flags 6");
+  EXPECT_PRED2(contains, error_after_edits(v3, {{encoding, 4}}, "new.mibdelta"),
+               "unknown weight encoding 4");
+  EXPECT_PRED2(contains, error_after_edits(v3, {{encoding + 4, 0}}, "new.mibdelta"),
+               "network count 0");
 }
 
-// Float16 weights: half the file, the weights rounded once, the corrections nearly the same.
-TEST_F(DeltaModelFile, HalfPrecisionWeightsRoundOnce) {
+// Narrow weights: 16 bits (half the file) or int8 (the first layer float16, the others a quarter),
+// the weights rounded once (as round_delta_weights does in memory), the corrections nearly the
+// same.
+TEST_F(DeltaModelFile, NarrowWeightsRoundOnce) {
   const DeltaModel model = random_model(test::make_biped(), 1.0f, 8, true);
-  DeltaModel half = model;
-  half.half_precision_weights = true;
-  const std::string path = (dir_ / "half.mibdelta").string();
-  std::string error;
-  ASSERT_TRUE(write_delta_model(path, half, &error)) << error;
-  EXPECT_LT(static_cast<double>(std::filesystem::file_size(path)),
-            0.65 * static_cast<double>(serialize_delta_model(model).size()));
-  DeltaModel read;
-  ASSERT_TRUE(read_delta_model(path, &read, &error)) << error;
-  EXPECT_TRUE(read.half_precision_weights);
-  const Eigen::MatrixXf& original = model.networks[0].layers[0].weight;
-  const Eigen::MatrixXf& rounded = read.networks[0].layers[0].weight;
-  EXPECT_GT((rounded - original).cwiseAbs().maxCoeff(), 0.0f);
-  EXPECT_LE((rounded - original).cwiseAbs().maxCoeff(), 1e-3f * original.cwiseAbs().maxCoeff());
-  EXPECT_EQ(read.networks[0].layers[0].bias, model.networks[0].layers[0].bias);
-  // Written again, the rounded weights are exact.
-  ASSERT_TRUE(write_delta_model(path, read, &error)) << error;
-  DeltaModel again;
-  ASSERT_TRUE(read_delta_model(path, &again, &error)) << error;
-  EXPECT_EQ(again.networks[0].layers[0].weight, rounded);
-
+  const double full_size = static_cast<double>(serialize_delta_model(model).size());
   const Clip clip = test::make_random_clip(test::make_biped(), 30);
   const DeltaRequest request{std::span<const Pose>(clip.frames.data(), 5), &clip.frames[16], 11};
   const auto full = DeltaInterpolator(model).in_between({&request, 1})[0];
-  const auto from_half = DeltaInterpolator(read).in_between({&request, 1})[0];
-  for (size_t f = 0; f < full.size(); ++f) {
-    const Pose plain =
-        interpolate_pose(clip.frames[4], clip.frames[16], static_cast<double>(f + 1) / 12.0);
-    const double correction = (full[f].translations[0] - plain.translations[0]).norm();
-    EXPECT_LT((full[f].translations[0] - from_half[f].translations[0]).norm(), 3e-3 * correction)
-        << f << " of a correction of " << correction;
+  struct Case {
+    WeightPrecision precision;
+    double size_ratio;    // of the file against float32's, at most
+    float weight_error;   // relative to the matrix's largest weight, at most
+    double output_error;  // relative to the correction, at most
+  };
+  for (const Case& c : {Case{WeightPrecision::kFloat16, 0.65, 1e-3f, 3e-3},
+                        Case{WeightPrecision::kBFloat16, 0.65, 8e-3f, 3e-2},
+                        Case{WeightPrecision::kInt8, 0.55, 4.0f / 1000, 3e-2}}) {
+    SCOPED_TRACE(precision_name(c.precision));
+    DeltaModel narrow = model;
+    narrow.weight_precision = c.precision;
+    const std::string path = (dir_ / "narrow.mibdelta").string();
+    std::string error;
+    ASSERT_TRUE(write_delta_model(path, narrow, &error)) << error;
+    EXPECT_LT(static_cast<double>(std::filesystem::file_size(path)), c.size_ratio * full_size);
+    DeltaModel read;
+    ASSERT_TRUE(read_delta_model(path, &read, &error)) << error;
+    EXPECT_EQ(read.weight_precision, c.precision);
+    const Eigen::MatrixXf& original = model.networks[0].layers[1].weight;
+    const Eigen::MatrixXf& rounded = read.networks[0].layers[1].weight;
+    EXPECT_GT((rounded - original).cwiseAbs().maxCoeff(), 0.0f);
+    EXPECT_LE((rounded - original).cwiseAbs().maxCoeff(),
+              c.weight_error * original.cwiseAbs().maxCoeff());
+    EXPECT_EQ(read.networks[0].layers[1].bias, model.networks[0].layers[1].bias);
+    // What reading gives is what rounding in memory gives, and written again it is exact.
+    DeltaModel in_memory = model;
+    round_delta_weights(c.precision, &in_memory);
+    EXPECT_EQ(in_memory.networks[0].layers[0].weight, read.networks[0].layers[0].weight);
+    EXPECT_EQ(in_memory.networks[0].layers[1].weight, rounded);
+    if (c.precision == WeightPrecision::kInt8) {
+      DeltaModel as_float16 = model;
+      round_delta_weights(WeightPrecision::kFloat16, &as_float16);
+      EXPECT_EQ(as_float16.networks[0].layers[0].weight, read.networks[0].layers[0].weight);
+    }
+    ASSERT_TRUE(write_delta_model(path, read, &error)) << error;
+    DeltaModel again;
+    ASSERT_TRUE(read_delta_model(path, &again, &error)) << error;
+    EXPECT_EQ(again.networks[0].layers[1].weight, rounded);
+
+    const auto from_narrow = DeltaInterpolator(read).in_between({&request, 1})[0];
+    for (size_t f = 0; f < full.size(); ++f) {
+      const Pose plain =
+          interpolate_pose(clip.frames[4], clip.frames[16], static_cast<double>(f + 1) / 12.0);
+      const double correction = (full[f].translations[0] - plain.translations[0]).norm();
+      EXPECT_LT((full[f].translations[0] - from_narrow[f].translations[0]).norm(),
+                c.output_error * correction)
+          << f << " of a correction of " << correction;
+    }
   }
   DeltaModel huge = model;
-  huge.half_precision_weights = true;
+  huge.weight_precision = WeightPrecision::kFloat16;
   huge.networks[0].layers[0].weight(0, 0) = 1e5f;
+  std::string error;
+  const std::string path = (dir_ / "huge.mibdelta").string();
   EXPECT_FALSE(write_delta_model(path, huge, &error));
   EXPECT_NE(error.find("float16"), std::string::npos) << error;
+  // int8's first layer is float16 too; the others have no such limit (each row has its range).
+  huge.weight_precision = WeightPrecision::kInt8;
+  EXPECT_FALSE(write_delta_model(path, huge, &error));
+  EXPECT_NE(error.find("layer 0: weights beyond float16's range"), std::string::npos) << error;
+  huge = model;
+  huge.weight_precision = WeightPrecision::kInt8;
+  huge.networks[0].layers[1].weight(0, 0) = 1e5f;
+  EXPECT_TRUE(write_delta_model(path, huge, &error)) << error;
+}
+
+// int8 files: a code of -128 or a row range that is negative or not finite is refused by name.
+TEST_F(DeltaModelFile, BadInt8WeightsAreRefused) {
+  DeltaModel model = random_model(test::make_biped(), 1.0f, 8, true);
+  model.weight_precision = WeightPrecision::kInt8;
+  const std::vector<uint8_t> good = serialize_delta_model(model);
+  DeltaModel read;
+  std::string error;
+  ASSERT_TRUE(parse_delta_model(good.data(), good.size(), "q.mibdelta", &read, &error)) << error;
+  // The second layer's first code: after the header, the joints, the first network's
+  // normalisation, its layer count and its first layer (rows, columns, float16 weights, bias).
+  const size_t in = static_cast<size_t>(model.shape.input_size());
+  size_t joints = 0;
+  for (const std::string& name : model.joint_names) joints += 4 + name.size() + 4;
+  const Eigen::MatrixXf& first = model.networks[0].layers[0].weight;
+  const size_t first_layer = 8 + 2 * first.size() + 4 + 4 * static_cast<size_t>(first.rows());
+  const size_t first_code =
+      8 + 4 + 8 + 5 * 4 + 8 + 4 + 4 + 4 + joints + 2 * (4 + 4 * in) + 4 + first_layer + 8;
+  const Eigen::MatrixXf& second = model.networks[0].layers[1].weight;
+  const size_t first_range = first_code + static_cast<size_t>(second.size());
+  EXPECT_PRED2(contains, error_after_edits(good, {{first_code, 0x80}}, "q.mibdelta"),
+               "q.mibdelta: layer 1 has the int8 code -128");
+  // The first range's sign and exponent bits all set: a negative NaN.
+  EXPECT_PRED2(contains,
+               error_after_edits(good, {{first_range + 3, 0xff}, {first_range + 2, 0xff}}, "q"),
+               "layer 1 row 0 has the range");
 }
 
 // An ensemble's correction is the mean of its networks': with a network that corrects nothing,

@@ -1,11 +1,13 @@
-// `mib combine-delta MODEL... --out E.mibdelta [--half] [--force]`: residual interpolation models
-// (mib train-delta) as one ensemble model, whose corrections are the mean of its members'.
+// `mib combine-delta MODEL... --out E.mibdelta [--precision P | --half] [--force]`: residual
+// interpolation models (mib train-delta) as one ensemble model, whose corrections are the mean
+// of its members'.
 //
 // Members trained alike on the same data with other seeds make partly independent errors, so
 // their mean is closer to the truth than any one of them (RESULTS.md section 0o). They must read
 // and write the same windows (context, control points, gap lengths, input flags) for the same
-// skeleton. `--half` stores the layer weights as float16 (half the file; RESULTS.md shows the
-// metrics it changes); a single MODEL with --half converts a model.
+// skeleton. `--precision` stores the layer weights as float16, bfloat16 (half the file) or int8 (a
+// quarter; RESULTS.md shows the metrics they change), `--half` as float16; a single MODEL with
+// either converts a model.
 #include <fmt/core.h>
 #include <fmt/ranges.h>
 
@@ -27,6 +29,7 @@ struct CombineDeltaOptions {
   std::vector<std::string> models;
   std::string out;
   bool half = false;
+  std::string precision;  // empty: the members'
   bool force = false;
 };
 
@@ -51,10 +54,14 @@ void run_combine_delta(const CombineDeltaOptions& options) {
     throw Error(fmt::format("combine-delta: {} (models in the order given: {})", error,
                             fmt::join(options.models, ", ")));
   }
-  combined.half_precision_weights = combined.half_precision_weights || options.half;
+  if (options.half) combined.weight_precision = WeightPrecision::kFloat16;
+  if (!options.precision.empty() &&
+      !precision_from_name(options.precision, &combined.weight_precision)) {
+    throw Error("combine-delta: unknown precision " + options.precision);
+  }
   if (!write_delta_model(options.out, combined, &error)) throw Error(error);
   std::printf("%s: %lld network%s, %s weights, %.1f MB\n", options.out.c_str(), networks,
-              networks == 1 ? "" : "s", combined.half_precision_weights ? "float16" : "float32",
+              networks == 1 ? "" : "s", precision_name(combined.weight_precision),
               static_cast<double>(fs::file_size(options.out)) / 1e6);
 }
 
@@ -72,8 +79,14 @@ void register_combine_delta_command(CLI::App& app) {
   command->add_option("--out", options->out, "The ensemble model to write")
       ->required()
       ->type_name("E.mibdelta");
-  command->add_flag("--half", options->half,
-                    "Store the layer weights as float16 (half the file size)");
+  CLI::Option* precision =
+      command
+          ->add_option("--precision", options->precision,
+                       "How the file stores the layer weights: float32, float16 or bfloat16 "
+                       "(half the size), int8 (a quarter; default: the members')")
+          ->check(CLI::IsMember({"float32", "float16", "bfloat16", "int8"}));
+  command->add_flag("--half", options->half, "The same as --precision float16")
+      ->excludes(precision);
   command->add_flag("--force", options->force, "Replace an existing --out");
   command->callback([options] { run_combine_delta(*options); });
 }

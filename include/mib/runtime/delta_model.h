@@ -12,7 +12,7 @@
 // and standard deviation; its last layer's output times `output_scale` is the correction. A model
 // holds one network or an ensemble of several trained alike (mib combine-delta), whose corrections
 // are averaged. The file ("MIBDELTA", docs/model_format.md) is little-endian, float32 (the layer
-// weights optionally float16), with a CRC-32 trailer. Depends on Eigen only.
+// weights optionally 16-bit or int8), with a CRC-32 trailer. Depends on Eigen only.
 #ifndef MIB_RUNTIME_DELTA_MODEL_H_
 #define MIB_RUNTIME_DELTA_MODEL_H_
 
@@ -40,10 +40,12 @@ struct DeltaModel {
   std::vector<int> parents;
   // One network, or an ensemble (1..16) whose corrections are averaged.
   std::vector<DeltaNetwork> networks;
-  // The file stores the layer weights as float16 (half the size; biases, normalisation and
-  // scales stay float32). Reading widens them exactly, so a model read from such a file is
-  // what was written, after rounding its weights to float16 once.
-  bool half_precision_weights = false;
+  // How the file stores the layer weights (biases, normalisation and scales stay float32):
+  // float32, float16 or bfloat16 (half the size), or int8 with one range per row (a quarter;
+  // docs/model_format.md's rule, shared with the phase-gated models). Reading widens them to
+  // float32, so a model read from such a file is what was written after its weights were
+  // rounded once (round_delta_weights).
+  WeightPrecision weight_precision = WeightPrecision::kFloat32;
   std::string metadata_json;  // how it was trained (free-form JSON)
 };
 
@@ -53,10 +55,14 @@ std::string validate_delta_model(const DeltaModel& model);
 
 // The ensemble of `members` (at least one; 16 networks at most): their networks in order, in one
 // model. False with *error set when they are not for the same window shape and skeleton. The
-// metadata is
-// {"ensemble": [each member's metadata]}; the weights are float16 if any member's are.
+// metadata is {"ensemble": [each member's metadata]}. The weight precision is the members'
+// when they all share one, else float32 (which holds every member's rounded weights exactly).
 bool combine_delta_models(const std::vector<DeltaModel>& members, DeltaModel* out,
                           std::string* error);
+
+// Every layer weight as `precision` stores it, and weight_precision set to it: what writing
+// and reading back would give.
+void round_delta_weights(WeightPrecision precision, DeltaModel* model);
 
 // False with "<path>: <what>" in *error for a file that is missing, not a delta model, corrupt
 // (checksum) or inconsistent.
