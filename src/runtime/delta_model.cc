@@ -215,7 +215,7 @@ std::vector<uint8_t> serialize_delta_model(const DeltaModel& model) {
       for (Eigen::Index r = 0; r < layer.weight.rows(); ++r) {
         const float range =
             precision == WeightPrecision::kInt8 ? int8_row_range(layer.weight.row(r)) : 0.0f;
-        ranges.push_back(range);
+        if (precision == WeightPrecision::kInt8) ranges.push_back(range);
         for (Eigen::Index c = 0; c < layer.weight.cols(); ++c) {
           const float value = layer.weight(r, c);
           if (precision == WeightPrecision::kFloat32) {
@@ -227,9 +227,7 @@ std::vector<uint8_t> serialize_delta_model(const DeltaModel& model) {
           }
         }
       }
-      if (precision == WeightPrecision::kInt8) {
-        for (const float range : ranges) w.f32(range);
-      }
+      for (const float range : ranges) w.f32(range);
       write_vector(w, layer.bias);
     }
     write_vector(w, network.output_scale);

@@ -5,9 +5,9 @@
 // Members trained alike on the same data with other seeds make partly independent errors, so
 // their mean is closer to the truth than any one of them (RESULTS.md section 0o). They must read
 // and write the same windows (context, control points, gap lengths, input flags) for the same
-// skeleton. `--precision` stores the layer weights as float16, bfloat16 (half the file) or int8 (a
-// quarter; RESULTS.md shows the metrics they change), `--half` as float16; a single MODEL with
-// either converts a model.
+// skeleton. `--precision` stores the layer weights as float16, bfloat16 (half the file) or int8
+// (about a third: the first layer stays float16; RESULTS.md shows the metrics they change),
+// `--half` as float16; a single MODEL with either converts a model.
 #include <fmt/core.h>
 #include <fmt/ranges.h>
 
@@ -81,9 +81,11 @@ void register_combine_delta_command(CLI::App& app) {
       ->type_name("E.mibdelta");
   CLI::Option* precision =
       command
-          ->add_option("--precision", options->precision,
-                       "How the file stores the layer weights: float32, float16 or bfloat16 "
-                       "(half the size), int8 (a quarter; default: the members')")
+          ->add_option(
+              "--precision", options->precision,
+              "How the file stores the layer weights: float32, float16 or bfloat16 "
+              "(half the size), int8 (about a third, the first layer float16; default: the "
+              "members')")
           ->check(CLI::IsMember({"float32", "float16", "bfloat16", "int8"}));
   command->add_flag("--half", options->half, "The same as --precision float16")
       ->excludes(precision);

@@ -41,10 +41,10 @@ struct DeltaModel {
   // One network, or an ensemble (1..16) whose corrections are averaged.
   std::vector<DeltaNetwork> networks;
   // How the file stores the layer weights (biases, normalisation and scales stay float32):
-  // float32, float16 or bfloat16 (half the size), or int8 with one range per row (a quarter;
-  // docs/model_format.md's rule, shared with the phase-gated models). Reading widens them to
-  // float32, so a model read from such a file is what was written after its weights were
-  // rounded once (round_delta_weights).
+  // float32, float16 or bfloat16 (half the size), or int8 with one range per row for every layer
+  // but the first, which stays float16 (about a third; docs/model_format.md's rule, shared with
+  // the phase-gated models). Reading widens them to float32, so a model read from such a file is
+  // what was written after its weights were rounded once (round_delta_weights).
   WeightPrecision weight_precision = WeightPrecision::kFloat32;
   std::string metadata_json;  // how it was trained (free-form JSON)
 };
