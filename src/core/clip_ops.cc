@@ -49,6 +49,12 @@ Clip resample(const Clip& clip, double fps) {
   return out;
 }
 
+Clip reverse_clip(const Clip& clip) {
+  Clip out = clip;
+  std::reverse(out.frames.begin(), out.frames.end());
+  return out;
+}
+
 void scale_clip(Clip* clip, double factor) {
   for (int j = 0; j < clip->skeleton.num_joints(); ++j) {
     Joint& joint = clip->skeleton.mutable_joint(j);

@@ -41,6 +41,10 @@ mib_add_cli_test(train_delta_mirror EXIT 0
   ARGS train-delta --train ${walker} --mirror --out cli_delta_mirror.mibdelta --force
        ${tiny_delta})
 set_tests_properties(cli_train_delta_mirror PROPERTIES FIXTURES_SETUP delta_mirror)
+mib_add_cli_test(train_delta_mirror_reverse EXIT 0
+  OUTPUT "^mib: 4 training clips, 0 validation clips; [0-9]+ parameters$"
+  ARGS train-delta --train ${walker} --mirror --reverse --out cli_delta_reverse.mibdelta --force
+       ${tiny_delta})
 mib_add_cli_test(train_delta_no_window EXIT 1
   OUTPUT "no training clip has the 199 frames a window needs"
   ARGS train-delta --train ${walker} --out cli_delta_long.mibdelta --force

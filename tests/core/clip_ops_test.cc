@@ -68,6 +68,22 @@ TEST(Scale, ScalesEveryLength) {
   EXPECT_TRUE(clip.skeleton.joint(clip.skeleton.find("Head")).end_site->isApprox(Vec3(0, .15, 0)));
 }
 
+TEST(Reverse, PlaysTheFramesBackwards) {
+  const Clip clip = test::make_random_clip(test::make_biped(), 4);
+  const Clip reversed = reverse_clip(clip);
+  ASSERT_EQ(reversed.num_frames(), 4);
+  EXPECT_EQ(reversed.frame_time, clip.frame_time);
+  for (int f = 0; f < 4; ++f) {
+    const Pose& a = reversed.frames[static_cast<size_t>(f)];
+    const Pose& b = clip.frames[static_cast<size_t>(3 - f)];
+    for (size_t j = 0; j < a.rotations.size(); ++j) {
+      EXPECT_TRUE(a.rotations[j].coeffs() == b.rotations[j].coeffs());
+      EXPECT_TRUE(a.translations[j] == b.translations[j]);
+    }
+  }
+  EXPECT_EQ(reverse_clip(Clip{}).num_frames(), 0);
+}
+
 TEST(Units, GuessesFromBodySize) {
   Clip clip = test::make_random_clip(test::make_biped(), 1);
   EXPECT_STREQ(guess_length_unit(clip), "cm");

@@ -1,8 +1,8 @@
 // `mib train-delta`: train the learned residual interpolation (runtime/delta_model.h) on BVH
 // clips.
 //
-//   mib train-delta --train FILES/DIRS [--validation FILES/DIRS] [--splits] [--mirror] --out
-//   M.mibdelta
+//   mib train-delta --train FILES/DIRS [--validation FILES/DIRS] [--splits] [--mirror]
+//                   [--reverse] --out M.mibdelta
 //                   [--steps N] [--batch B] [--hidden 768,768,768] [--lengths 5,45] ...
 //                   [--resume | --force]
 //
@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "mib/core/clip_ops.h"
 #include "mib/core/mirror.h"
 #include "mib/eval/eval_clips.h"
 #include "mib/eval/progress.h"
@@ -39,6 +40,7 @@ struct TrainDeltaOptions {
   std::vector<std::string> validation;
   bool splits = false;
   bool mirror = false;
+  bool reverse = false;
   std::string out;
   std::vector<int> lengths;  // min, max
   double checkpoint_minutes = 5.0;
@@ -113,6 +115,12 @@ void run_train_delta(TrainDeltaOptions options) {
       }
       train.push_back(mirror_clip(train[i], map));
     }
+  }
+  if (options.reverse) {
+    // Each training clip (mirrored ones too) once more played backwards: twice the windows
+    // again; the validation clips stay as they are.
+    const size_t forward = train.size();
+    for (size_t i = 0; i < forward; ++i) train.push_back(reverse_clip(train[i]));
   }
   const size_t train_clips = train.size(), validation_clips = validation.size();
   train::DeltaTrainer trainer(options.run, std::move(train), std::move(validation));
@@ -197,6 +205,8 @@ void register_train_delta_command(CLI::App& app) {
   command->add_flag("--mirror", options->mirror,
                     "Also train on every training clip mirrored left to right (joints paired by "
                     "their names)");
+  command->add_flag("--reverse", options->reverse,
+                    "Also train on every training clip (and its mirror) played backwards");
   command->add_option("--out", options->out, "The model file to write (.mibdelta)")
       ->required()
       ->type_name("M");

@@ -20,6 +20,11 @@ void make_quaternions_continuous(Clip* clip);
 // times rounded in files); rotations past the span are clamped. fps must be positive.
 Clip resample(const Clip& clip, double fps);
 
+// The clip played backwards: the same frames in the opposite order (quaternions stay continuous,
+// as their order along the clip is all that continuity depends on). Used to augment training
+// data: a motion played backwards is a different, mostly plausible, motion.
+Clip reverse_clip(const Clip& clip);
+
 // Multiplies every offset, end site and translation by `factor` (e.g. 0.01 for centimetres to
 // metres).
 void scale_clip(Clip* clip, double factor);
