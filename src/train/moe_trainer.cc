@@ -475,7 +475,12 @@ std::optional<MoeEpochReport> MoeTrainer::train_epoch(
   report.learning_rate = learning_rate > 0.0
                              ? learning_rate
                              : cosine_restart_schedule(config, epoch, 1.0, count).learning_rate;
-  report.validation_loss = validation_loss();
+  const ValidationBreakdown validation = validation_breakdown();
+  report.validation_loss = validation.loss;
+  if (!validation.take_shares.empty()) {
+    report.validation_worst_take = validation.take_shares.front().first;
+    report.validation_worst_share = validation.take_shares.front().second;
+  }
   s.history.push_back(report);
   s.epoch = epoch + 1;
   s.batch = 0;
@@ -485,9 +490,15 @@ std::optional<MoeEpochReport> MoeTrainer::train_epoch(
   return report;
 }
 
-double MoeTrainer::validation_loss() const {
+double MoeTrainer::validation_loss() const { return validation_breakdown().loss; }
+
+MoeTrainer::ValidationBreakdown MoeTrainer::validation_breakdown() const {
   const State& s = *state_;
-  if (s.validation_ids.empty()) return kNaN;
+  ValidationBreakdown result;
+  if (s.validation_ids.empty()) {
+    result.loss = kNaN;
+    return result;
+  }
   const torch::NoGradGuard no_grad;
   MoeModule module = s.module;  // evaluating changes the mode for a while, nothing else
   const bool was_training = module->is_training();
@@ -495,18 +506,48 @@ double MoeTrainer::validation_loss() const {
   const int chunk = 1024;
   torch::Tensor x = torch::empty({chunk, s.data->input_size()});
   torch::Tensor y = torch::empty({chunk, s.data->output_size()});
+  const std::vector<DatasetSequence>& sequences = s.data->header().sequences;
+  const std::vector<std::string>& sources = s.data->header().sources;
+  std::vector<double> per_source(sources.size(), 0.0);
   double sum = 0.0;
   const long long total = validation_samples();
   for (long long first = 0; first < total; first += chunk) {
     const int n = static_cast<int>(std::min<long long>(chunk, total - first));
-    fill_batch(*s.data, s.validation_ids.data() + first, n, s.config.posture_residual,
-               x.data_ptr<float>(), y.data_ptr<float>());
+    const long long* ids = s.validation_ids.data() + first;
+    fill_batch(*s.data, ids, n, s.config.posture_residual, x.data_ptr<float>(),
+               y.data_ptr<float>());
     const torch::Tensor target = module->normalise_output(y.narrow(0, 0, n));
     const torch::Tensor error = module->forward(x.narrow(0, 0, n)) - target;
-    sum += error.square().sum().item<double>();
+    const torch::Tensor row_sums = error.square().sum(1).to(torch::kFloat64).contiguous();
+    const double* rows = row_sums.data_ptr<double>();
+    for (int i = 0; i < n; ++i) {
+      sum += rows[i];
+      const int sequence = s.data->sequence_of(ids[i]);
+      const int source = sequence >= 0 ? sequences[static_cast<size_t>(sequence)].source : -1;
+      if (source >= 0 && static_cast<size_t>(source) < per_source.size()) {
+        per_source[static_cast<size_t>(source)] += rows[i];
+      }
+    }
   }
   module->train(was_training);
-  return sum / (static_cast<double>(total) * s.data->output_size());
+  result.loss = sum / (static_cast<double>(total) * s.data->output_size());
+  for (size_t i = 0; i < per_source.size(); ++i) {
+    if (per_source[i] > 0.0) result.take_shares.emplace_back(sources[i], per_source[i] / sum);
+  }
+  std::stable_sort(result.take_shares.begin(), result.take_shares.end(),
+                   [](const auto& a, const auto& b) { return a.second > b.second; });
+  return result;
+}
+
+std::vector<std::string> MoeTrainer::validation_takes() const {
+  const State& s = *state_;
+  const DatasetHeader& header = s.data->header();
+  const std::vector<char> held = held_out_sources(header, s.config);
+  std::vector<std::string> takes;
+  for (size_t i = 0; i < held.size() && i < header.sources.size(); ++i) {
+    if (held[i]) takes.push_back(header.sources[i]);
+  }
+  return takes;
 }
 
 std::vector<float> MoeTrainer::predict(const float* x, int count) const {

@@ -21,10 +21,11 @@ namespace mib::test {
 // goal outputs), in `sequences` sequences (pairs of a clip and its mirror share a source). X is
 // random; Y = tanh(A x) for a fixed random A, so a network can learn it. With
 // `posture_follows_input`, Y's posture block is X's plus a tenth of that, as real motion's next
-// pose is the current one plus a small change.
+// pose is the current one plus a small change. `outlier_source` >= 0: that source's outputs are
+// all 100 higher, a take unlike the others.
 inline std::string write_moe_dataset(const ScratchDir& dir, const std::string& name, int samples,
                                      int phase_channels = 1, int sequences = 8, unsigned seed = 5,
-                                     bool posture_follows_input = false) {
+                                     bool posture_follows_input = false, int outlier_source = -1) {
   FeatureDims dims;
   dims.joints = 2;
   dims.contacts = 1;
@@ -46,6 +47,12 @@ inline std::string write_moe_dataset(const ScratchDir& dir, const std::string& n
       for (int i = 0; i < in; ++i)
         sum += a[static_cast<size_t>(o * in + i)] * x[static_cast<size_t>(i)];
       y[static_cast<size_t>(o)] = 2.0f * std::tanh(sum) + 0.5f;
+    }
+    // The sequence of row r: the one whose [first, next) range below holds it.
+    int sequence = 0;
+    while (static_cast<long long>(sequence + 1) * samples / sequences <= r) ++sequence;
+    if (sequence / 2 == outlier_source) {
+      for (float& v : y) v += 100.0f;
     }
     if (posture_follows_input) {
       const FeatureBlock& from = layout.block(InputBlock::kPosture);

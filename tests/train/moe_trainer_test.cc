@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -254,6 +255,44 @@ TEST(MoeTrainer, HoldsOutWholeClipsWithTheirMirrors) {
   EXPECT_EQ(trainer.training_samples(), 240);
   config.max_validation_samples = 10;
   EXPECT_EQ(MoeTrainer(config, data, path).validation_samples(), 10);
+}
+
+// A held-out take unlike the training data holds nearly all of the validation loss, and the
+// breakdown names it (Bandai Namco's only dance did this: RESULTS.md section 0b).
+TEST(MoeTrainer, ValidationNamesTheTakeThatHoldsMostOfTheLoss) {
+  const test::ScratchDir dir;
+  MoeConfig config = test::small_config();
+  config.validation_fraction = 0.25;  // 2 of the 8 sources
+  const std::string plain = test::write_moe_dataset(dir, "plain.mibdata", 320, 1, 16);
+  const DatasetReader plain_data(plain);
+  const std::vector<std::string> held = MoeTrainer(config, plain_data, plain).validation_takes();
+  ASSERT_EQ(held.size(), 2u);
+  const int outlier = std::stoi(held[1].substr(4));  // "clip<k>.bvh"
+
+  // The same draw of X and A, one held-out source 100 higher: the split depends only on the
+  // seed and the sequences' sizes, so the same two takes are held out.
+  const std::string odd =
+      test::write_moe_dataset(dir, "odd.mibdata", 320, 1, 16, 5, false, outlier);
+  const DatasetReader data(odd);
+  MoeTrainer trainer(config, data, odd);
+  EXPECT_EQ(trainer.validation_takes(), held);
+  const std::optional<MoeEpochReport> report = trainer.train_epoch();
+  ASSERT_TRUE(report.has_value());
+  EXPECT_EQ(report->validation_worst_take, held[1]);
+  EXPECT_GT(report->validation_worst_share, 0.9);
+
+  const MoeTrainer::ValidationBreakdown breakdown = trainer.validation_breakdown();
+  EXPECT_EQ(breakdown.loss, trainer.validation_loss());
+  EXPECT_DOUBLE_EQ(breakdown.loss, report->validation_loss);
+  ASSERT_EQ(breakdown.take_shares.size(), 2u);
+  EXPECT_EQ(breakdown.take_shares[0].first, held[1]);
+  EXPECT_EQ(breakdown.take_shares[1].first, held[0]);
+  EXPECT_NEAR(breakdown.take_shares[0].second + breakdown.take_shares[1].second, 1.0, 1e-12);
+
+  // Without the outlier no take dominates that much.
+  MoeTrainer even(config, plain_data, plain);
+  ASSERT_TRUE(even.train_epoch().has_value());
+  EXPECT_LT(even.history().back().validation_worst_share, 0.9);
 }
 
 TEST(MoeConfig, ParsesKnownKeysAndRejectsOthers) {

@@ -133,6 +133,18 @@ bool export_model(const train::MoeTrainer& trainer, const std::string& path, Run
   return false;
 }
 
+// A line for the log and the console when one held-out take holds most of the validation loss
+// (a take unlike anything left for training: the only dance of Bandai Namco's dataset 1 held
+// 98 % of it in RESULTS.md section 0b, and the loss rose while the others' fell); empty otherwise.
+std::string dominant_take_note(const train::MoeEpochReport& report, size_t held_out_takes) {
+  constexpr double kDominantShare = 0.5;
+  if (held_out_takes < 2 || report.validation_worst_share < kDominantShare) return {};
+  return fmt::format(
+      "validation: {:.0f} % of the loss is one of the {} held-out takes, {}: it is unlike what is "
+      "left for training, and the loss says little about the others",
+      100.0 * report.validation_worst_share, held_out_takes, report.validation_worst_take);
+}
+
 void run_train(const TrainOptions& options) {
   namespace fs = std::filesystem;
   check_training_output(options.out, options.resume, options.force);
@@ -276,6 +288,11 @@ void run_train(const TrainOptions& options) {
                  report->epoch + 1, epochs, loss_text(report->train_loss).c_str(),
                  loss_text(report->validation_loss).c_str(), report->learning_rate, report->seconds,
                  rate, exported ? options.out.c_str() : checkpoint.c_str());
+    if (const std::string note = dominant_take_note(*report, trainer->validation_takes().size());
+        !note.empty()) {
+      log.line(note, "# ");
+      std::fprintf(stderr, "mib: %s\n", note.c_str());
+    }
   }
   release_stop_signals();
   std::fprintf(stderr, "mib: trained %d epochs; model %s, log %s.log\n", trainer->epochs_done(),

@@ -21,6 +21,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mib/offline/dataset_file.h"
@@ -44,8 +45,14 @@ struct MoeEpochReport {
   long long samples = 0;
   double train_loss = 0.0;       // mean over the epoch's samples (with dropout)
   double validation_loss = 0.0;  // eval mode; NaN without validation samples
-  double seconds = 0.0;          // training time of the epoch, across resumes
-  double learning_rate = 0.0;    // at its last batch
+  // The held-out take (source file) with the largest share of the validation loss, and that share
+  // in [0, 1]: a take unlike anything left for training (the only dance of a data set) can hold
+  // nearly all of it and hide how the others go. Empty and 0 without validation samples; not kept
+  // in checkpoints (a resumed run's history has them empty).
+  std::string validation_worst_take;
+  double validation_worst_share = 0.0;
+  double seconds = 0.0;        // training time of the epoch, across resumes
+  double learning_rate = 0.0;  // at its last batch
 };
 
 class MoeTrainer {
@@ -96,6 +103,14 @@ class MoeTrainer {
       const std::function<bool(const MoeBatchProgress&)>& after_batch = {});
   // Mean normalised MSE over the validation samples in eval mode; NaN when there are none.
   double validation_loss() const;
+  // The same loss, and each held-out take's share of it.
+  struct ValidationBreakdown {
+    double loss = 0.0;                                        // validation_loss()
+    std::vector<std::pair<std::string, double>> take_shares;  // (source, share), largest first
+  };
+  ValidationBreakdown validation_breakdown() const;
+  // The held-out takes (dataset source names), in the dataset's order.
+  std::vector<std::string> validation_takes() const;
 
   // Writes the checkpoint atomically (a temporary file, then a rename).
   void save_checkpoint(const std::string& path) const;
