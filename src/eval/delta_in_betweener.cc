@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "mib/core/mirror.h"
+#include "mib/eval/quaternion_signs.h"
 #include "mib/offline/error.h"
 #include "mib/runtime/delta_mirror_average.h"
 
@@ -57,6 +58,8 @@ void DeltaInBetweener::in_between(const InBetweenBatch& batch, std::vector<InBet
     std::vector<std::vector<Pose>> poses =
         mirror ? mirror->in_between(chunk) : interpolator_->in_between(chunk);
     for (size_t i = 0; i < count; ++i) {
+      const DeltaRequest& request = requests[first + i];
+      choose_quaternion_signs(model.parents, request.context.back(), poses[i], *request.target);
       (*out)[first + i].poses = std::move(poses[i]);
       (*out)[first + i].arrival = *requests[first + i].target;
     }

@@ -9,7 +9,7 @@
 #include <thread>
 
 #include "mib/core/motion_sequence.h"
-#include "mib/core/rotation.h"
+#include "mib/eval/quaternion_signs.h"
 #include "mib/offline/error.h"
 
 namespace mib::eval {
@@ -163,6 +163,8 @@ void ModelInBetweener::in_between(const InBetweenBatch& batch, std::vector<InBet
         fmt::format("model {}: the evaluation's skeleton is not the model's ({})", name_, problem));
   }
   out->assign(batch.requests.size(), {});
+  std::vector<int> parents;
+  for (const Joint& joint : model_.skeleton.joints()) parents.push_back(joint.parent);
   std::atomic<size_t> next{0};
   std::mutex error_mutex;
   std::string first_error;
@@ -222,17 +224,10 @@ void ModelInBetweener::in_between(const InBetweenBatch& batch, std::vector<InBet
       controller.finish_segment(steps, contacts);
       std::vector<Pose>& poses = (*out)[i].poses;
       poses.reserve(static_cast<size_t>(request.length));
-      const Pose* previous = &request.context.back();
       for (int f = 0; f < request.length; ++f) {
-        Pose pose = controller.clip_pose(steps[static_cast<size_t>(f)]);
-        for (size_t j = 0; j < pose.rotations.size(); ++j) {
-          // L2Q compares quaternions as they are: keep each one in the hemisphere of the frame
-          // before (the context's, to begin with), as the motion itself does.
-          pose.rotations[j] = quat_align_hemisphere(pose.rotations[j], previous->rotations[j]);
-        }
-        poses.push_back(std::move(pose));
-        previous = &poses.back();
+        poses.push_back(controller.clip_pose(steps[static_cast<size_t>(f)]));
       }
+      choose_quaternion_signs(parents, request.context.back(), poses, *request.target);
       (*out)[i].arrival = controller.clip_pose(controller.arrival_pose());
       frames_stepped_ += request.length + 1;
       diverged_frames_ += controller.diverged_frames();

@@ -8,8 +8,9 @@
 // skeleton and frame time but may ask for different lengths.
 //
 // Returned poses are full local poses (a rotation and a translation per joint, the clip's units).
-// L2Q compares global quaternions without sign alignment, so a method should keep its local
-// quaternions in the hemisphere of the context (the baselines do, by construction).
+// L2Q compares global quaternions without sign alignment, so a method should keep its
+// quaternions continuous from the context and into the key (quaternion_signs.h; the models do;
+// interpolation is the reference's, as it is).
 #ifndef MIB_EVAL_IN_BETWEENER_H_
 #define MIB_EVAL_IN_BETWEENER_H_
 
