@@ -264,6 +264,7 @@ std::string options_key(const DeltaTrainOptions& o) {
   if (o.time_warp > 0.0) added += fmt::format(" warp {}", o.time_warp);
   if (o.global_positions) added += " positions";
   if (o.weight_average > 0.0) added += fmt::format(" average {}", o.weight_average);
+  if (o.rotation_weight != 1.0) added += fmt::format(" rotation {}", o.rotation_weight);
   return fmt::format(
       "context {} points {} lengths {}-{} hidden {} steps {} batch {} lr {} warmup {} wd {} "
       "validation {}/{} seed {}{}",
@@ -312,6 +313,8 @@ std::string DeltaTrainOptions::validate() const {
   if (!(time_warp >= 0.0) || !(time_warp <= 1.0)) return "time warp must be 0 to 1";
   if (!(weight_average >= 0.0) || !(weight_average < 1.0))
     return "weight average decay must be in [0, 1)";
+  if (!(rotation_weight >= 0.0) || !(rotation_weight <= 100.0))
+    return "rotation weight must be 0 to 100";
   return {};
 }
 
@@ -373,7 +376,7 @@ struct DeltaTrainer::State {
     const torch::Tensor rotation =
         ((p_rot - t_rot).narrow(-1, 0, 2).abs() * mask.unsqueeze(-1)).sum() /
         (frames * per_frame * 6.0);
-    return position + rotation;
+    return position + options.rotation_weight * rotation;
   }
 
   // The validation loss of the weights that are exported: the averaged ones with weight

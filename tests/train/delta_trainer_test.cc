@@ -209,14 +209,32 @@ TEST(DeltaTrainer, EachRegulariserChangesTheTraining) {
   plain.time_warp = 0.0;  // on by default
   const Eigen::MatrixXf reference = trained_weights(plain);
   EXPECT_EQ((trained_weights(plain) - reference).cwiseAbs().maxCoeff(), 0.0f);
-  for (int which = 0; which < 4; ++which) {
+  for (int which = 0; which < 5; ++which) {
     train::DeltaTrainOptions options = plain;
     if (which == 0) options.dropout = 0.2;
     if (which == 1) options.input_noise = 0.2;
     if (which == 2) options.time_warp = 0.3;
     if (which == 3) options.weight_average = 0.9;  // the same steps, the average exported
+    if (which == 4) options.rotation_weight = 0.25;
     EXPECT_GT((trained_weights(options) - reference).cwiseAbs().maxCoeff(), 1e-6f) << which;
   }
+}
+
+// The loss is the position term plus rotation_weight times the rotation term: before training
+// (the network's correction starts at zero, so every run scores the interpolation) the
+// validation loss is linear in the weight, and the rotation term is not nothing.
+TEST(DeltaTrainer, TheRotationWeightScalesTheRotationTermOfTheLoss) {
+  auto untrained_loss = [](double rotation_weight) {
+    train::DeltaTrainOptions options = small_options();
+    options.rotation_weight = rotation_weight;
+    train::DeltaTrainer trainer(options, {swinging_clip(300, 0.0)}, {swinging_clip(150, 2.0)});
+    return trainer.validation_loss();
+  };
+  const double positions = untrained_loss(0.0);
+  const double once = untrained_loss(1.0);
+  const double twice = untrained_loss(2.0);
+  EXPECT_GT(once - positions, 0.1 * positions);
+  EXPECT_NEAR(twice - once, once - positions, 1e-5 * once);
 }
 
 TEST(DeltaTrainer, BadOptionsAndDataAreNamed) {
@@ -236,6 +254,9 @@ TEST(DeltaTrainer, BadOptionsAndDataAreNamed) {
   EXPECT_THROW(train::DeltaTrainer(options, {swinging_clip(100, 0.0)}, {}), Error);
   options = small_options();
   options.time_warp = 2.0;
+  EXPECT_THROW(train::DeltaTrainer(options, {swinging_clip(100, 0.0)}, {}), Error);
+  options = small_options();
+  options.rotation_weight = -1.0;
   EXPECT_THROW(train::DeltaTrainer(options, {swinging_clip(100, 0.0)}, {}), Error);
 }
 

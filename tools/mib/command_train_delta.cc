@@ -262,6 +262,10 @@ void register_train_delta_command(CLI::App& app) {
                    "Validate and export a moving average of the weights with this decay per "
                    "step, e.g. 0.999 (0: off)")
       ->capture_default_str();
+  command
+      ->add_option("--rotation-weight", run.rotation_weight,
+                   "Weight of the loss's global rotation term against its position term's 1")
+      ->capture_default_str();
   command->add_option("--seed", run.seed, "Seed of the weights and the windows")
       ->capture_default_str();
   command->add_option("--threads", run.threads, "LibTorch threads")->capture_default_str();

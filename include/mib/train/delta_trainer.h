@@ -69,6 +69,10 @@ struct DeltaTrainOptions {
   // than any one step's. The decay is min(weight_average, (1 + step) / (10 + step)), so early
   // steps do not weigh the initial weights for long. 0: the weights as trained.
   double weight_average = 0.0;
+  // The weight of the rotation term of the loss against the position term's 1. L2P gains from
+  // less (RESULTS.md section 0q: 0.25 took L2P at 30 frames 1.9 % lower, L2Q 1.2 % higher) and
+  // L2Q hardly from more.
+  double rotation_weight = 1.0;
   std::uint64_t seed = 12345;
   int threads = 2;
 
