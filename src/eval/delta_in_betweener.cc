@@ -61,7 +61,7 @@ void DeltaInBetweener::in_between(const InBetweenBatch& batch, std::vector<InBet
       const DeltaRequest& request = requests[first + i];
       choose_quaternion_signs(model.parents, request.context.back(), poses[i], *request.target);
       (*out)[first + i].poses = std::move(poses[i]);
-      (*out)[first + i].arrival = *requests[first + i].target;
+      (*out)[first + i].arrival = *request.target;
     }
   }
 }
